@@ -56,7 +56,9 @@ class Box:
             raise ValueError(f"Box {self.name!r}: link must be one of {LINKS}, got {self.link!r}")
         lo, hi = np.asarray(self.min, float), np.asarray(self.max, float)
         if lo.shape != (3,) or hi.shape != (3,) or not np.all(hi > lo):
-            raise ValueError(f"Box {self.name!r}: expected 3-d min < max, got {self.min}, {self.max}")
+            raise ValueError(
+                f"Box {self.name!r}: expected 3-d min < max, got {self.min}, {self.max}"
+            )
 
     @property
     def center(self) -> np.ndarray:
@@ -94,7 +96,9 @@ class GripperSpec:
 
     def __post_init__(self) -> None:
         if not self.max_opening > 0:
-            raise ValueError(f"GripperSpec {self.name!r}: max_opening must be > 0, got {self.max_opening}")
+            raise ValueError(
+                f"GripperSpec {self.name!r}: max_opening must be > 0, got {self.max_opening}"
+            )
         if np.asarray(self.center_point).shape != (3,):
             raise ValueError(f"GripperSpec {self.name!r}: center_point must be 3 numbers")
         if np.asarray(self.control_points).shape != (6, 3):
@@ -142,7 +146,7 @@ class GripperSpec:
         if missing:
             raise ValueError(f"gripper description: missing keys {sorted(missing)}")
         boxes = tuple(
-            Box(str(b["name"]), str(b["link"]), tuple(map(float, b["min"])), tuple(map(float, b["max"])))  # type: ignore[arg-type]
+            Box(str(b["name"]), str(b["link"]), _vec3(b["min"], "min"), _vec3(b["max"], "max"))
             for b in d["boxes"]
         )
         known = required | {"hand_mass", "finger_mass"}
@@ -156,6 +160,13 @@ class GripperSpec:
             finger_mass=float(d.get("finger_mass", 0.015)),
             extra={k: v for k, v in d.items() if k not in known},
         )
+
+
+def _vec3(v: Any, name: str) -> tuple[float, float, float]:
+    a = [float(x) for x in v]
+    if len(a) != 3:
+        raise ValueError(f"gripper box {name}: expected 3 numbers, got {v!r}")
+    return (a[0], a[1], a[2])
 
 
 _REGISTRY: dict[str, GripperSpec] = {}

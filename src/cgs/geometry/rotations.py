@@ -110,10 +110,14 @@ def matrix_to_quaternion(m: Array) -> Array:
     root = torch.sqrt(sq.clamp_min(1e-12))
     cand = torch.stack(
         [
-            torch.stack([root[..., 0] ** 2, m21 - m12, m02 - m20, m10 - m01], -1) / (2 * root[..., 0:1]),
-            torch.stack([m21 - m12, root[..., 1] ** 2, m10 + m01, m02 + m20], -1) / (2 * root[..., 1:2]),
-            torch.stack([m02 - m20, m10 + m01, root[..., 2] ** 2, m21 + m12], -1) / (2 * root[..., 2:3]),
-            torch.stack([m10 - m01, m20 + m02, m21 + m12, root[..., 3] ** 2], -1) / (2 * root[..., 3:4]),
+            torch.stack([root[..., 0] ** 2, m21 - m12, m02 - m20, m10 - m01], -1)
+            / (2 * root[..., 0:1]),
+            torch.stack([m21 - m12, root[..., 1] ** 2, m10 + m01, m02 + m20], -1)
+            / (2 * root[..., 1:2]),
+            torch.stack([m02 - m20, m10 + m01, root[..., 2] ** 2, m21 + m12], -1)
+            / (2 * root[..., 2:3]),
+            torch.stack([m10 - m01, m20 + m02, m21 + m12, root[..., 3] ** 2], -1)
+            / (2 * root[..., 3:4]),
         ],
         dim=-2,
     )  # (..., 4 candidates, 4)
