@@ -1,0 +1,52 @@
+# cgs: every target runs `setup` first when the virtual environment is missing or stale.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+DEMO_DIR ?= runs/demo
+# glibc's default allocator makes large torch batches 2-4x slower on small CPUs (page faults).
+export MALLOC_MMAP_MAX_ = 0
+export MALLOC_TRIM_THRESHOLD_ = 100000000000
+# Rendering without a display; MuJoCo falls back cleanly where EGL is missing.
+export MUJOCO_GL ?= egl
+export WANDB_MODE ?= offline
+
+.DEFAULT_GOAL := help
+.PHONY: help setup test test-full lint format demo bench-sim clean
+
+help: ## Show this list of targets
+	@grep -hE '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  \033[36m%-11s\033[0m %s\n", $$1, $$2}'
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	@touch $@
+
+setup: $(VENV)/.installed ## Create .venv and install cgs with its dev extras (about 1-2 min)
+
+test: setup ## Fast test suite (skips tests marked slow)
+	$(PY) -m pytest -q
+
+test-full: setup ## Every test, slow ones included
+	$(PY) -m pytest -q -m "slow or not slow"
+
+lint: setup ## ruff check + format check, mypy on geometry and data
+	$(VENV)/bin/ruff check src tests experiments
+	$(VENV)/bin/ruff format --check src tests experiments
+	$(VENV)/bin/mypy src/cgs/geometry src/cgs/data
+
+format: setup ## Apply ruff fixes and formatting
+	$(VENV)/bin/ruff check --fix src tests experiments
+	$(VENV)/bin/ruff format src tests experiments
+
+demo: setup ## End to end on the built-in objects: generate a small CONG store, shake-test it, benchmark
+	$(PY) -m cgs.generate preset=tiny out=$(DEMO_DIR)/store
+	$(PY) -m cgs.benchmark store=$(DEMO_DIR)/store out=$(DEMO_DIR)/benchmark
+
+bench-sim: setup ## Shake-test throughput (grasps/s) on a primitive and on the ACRONYM mug
+	$(PY) -m cgs.sim.bench
+
+clean: ## Remove caches, build outputs and run folders (keeps .venv)
+	rm -rf build dist src/*.egg-info .pytest_cache .ruff_cache .mypy_cache outputs multirun runs
+	find . -name __pycache__ -type d -prune -not -path './.venv/*' -exec rm -rf {} +

@@ -1,0 +1,23 @@
+# Lightning Trainer. Checkpoints go to <run dir>/checkpoints, with last.ckpt refreshed every
+# epoch, so an interrupted run resumes with `ckpt_path=<run dir>/checkpoints/last.ckpt`.
+_target_: lightning.Trainer
+accelerator: auto
+devices: 1
+precision: 32-true
+max_epochs: 100
+log_every_n_steps: 10
+gradient_clip_val: null
+deterministic: false
+enable_progress_bar: true
+default_root_dir: ${hydra:runtime.output_dir}
+callbacks:
+  - _target_: lightning.pytorch.callbacks.ModelCheckpoint
+    dirpath: ${hydra:runtime.output_dir}/checkpoints
+    filename: "epoch{epoch:03d}"
+    auto_insert_metric_name: false
+    save_last: true
+    save_top_k: 1
+    monitor: val/loss
+    mode: min
+  - _target_: lightning.pytorch.callbacks.LearningRateMonitor
+    logging_interval: epoch
