@@ -1,0 +1,93 @@
+"""Every config group composes, validates against its schema, and instantiates what it names.
+
+Renaming a class or a field cannot silently break a YAML file: this test walks ``conf/`` itself,
+so a new option is covered the moment it is added.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_module
+from hydra.core.global_hydra import GlobalHydra
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf, open_dict
+
+import cgs.conf
+from cgs.schemas import register_all
+
+CONF = Path(cgs.conf.__file__).parent
+PRIMARY = sorted(p.stem for p in CONF.glob("*.yaml"))
+GROUPS = {
+    d.name: sorted(p.stem for p in d.glob("*.yaml"))
+    for d in sorted(CONF.iterdir())
+    if d.is_dir() and not d.name.startswith(("_", ".")) and d.name != "hydra"
+}
+# Groups whose options are whole-config overlays (``# @package _global_``).
+GLOBAL_GROUPS = {"experiment", "debug", "preset"}
+# The primary config each group is composed under.
+HOST = {"sim": "simcheck", "objects": "generate", "benchmark": "benchmark", "sampler": "benchmark"}
+
+
+@pytest.fixture(autouse=True)
+def hydra_ctx():
+    register_all()
+    GlobalHydra.instance().clear()
+    with initialize_config_module("cgs.conf", version_base="1.3"):
+        yield
+    GlobalHydra.instance().clear()
+
+
+def _compose(primary: str, overrides: list[str]) -> DictConfig:
+    return compose(primary, overrides=overrides, return_hydra_config=True)
+
+
+def _resolve_runtime(cfg: DictConfig, tmp_path: Path) -> DictConfig:
+    # ${hydra:runtime.output_dir} only resolves inside a run; point it at tmp_path.
+    with open_dict(cfg):
+        cfg.hydra.runtime.output_dir = str(tmp_path)
+        cfg.hydra.runtime.choices = cfg.hydra.runtime.get("choices", {})
+    from hydra.core.hydra_config import HydraConfig
+
+    HydraConfig.instance().set_config(cfg)
+    return cfg
+
+
+def test_conf_tree_has_the_groups_later_work_needs() -> None:
+    needed = {"model", "data", "trainer", "logger", "sim", "benchmark", "experiment", "debug"}
+    assert needed <= set(GROUPS), f"missing config groups: {needed - set(GROUPS)}"
+    assert {"train", "benchmark", "generate", "simcheck"} <= set(PRIMARY)
+
+
+@pytest.mark.parametrize("primary", PRIMARY)
+def test_primary_configs_compose(primary: str) -> None:
+    cfg = _compose(primary, [])
+    assert isinstance(cfg, DictConfig)
+
+
+@pytest.mark.parametrize(
+    ("group", "option"),
+    [(g, o) for g, opts in GROUPS.items() for o in opts if not o.endswith("_schema")],
+)
+def test_group_option_composes_and_instantiates(
+    group: str, option: str, tmp_path: Path, tiny_store: Path
+) -> None:
+    if group in GLOBAL_GROUPS:
+        host = {"preset": "generate"}.get(group, "train")
+        cfg = _compose(host, [f"+{group}={option}", f"data.path={tiny_store}"] if host == "train" else [f"+{group}={option}"])
+        assert isinstance(cfg, DictConfig)
+        return
+    host = HOST.get(group, "train")
+    overrides = [f"{group}={option}"]
+    if host == "train":
+        overrides.append(f"data.path={tiny_store}")
+    cfg = _resolve_runtime(_compose(host, overrides), tmp_path)
+    node = cfg[group]
+    if "_target_" in node:
+        obj = instantiate(node)
+        assert obj is not None
+    else:
+        # A schema-backed group: converting to the dataclass runs its validation.
+        obj = OmegaConf.to_object(node)
+        assert type(obj).__name__.endswith("Config"), type(obj)
