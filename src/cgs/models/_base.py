@@ -1,0 +1,94 @@
+"""Shared LightningModule plumbing: plain hyperparameters, Adam and the linear LR decay."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import lightning as L
+import torch
+from omegaconf import DictConfig, ListConfig, OmegaConf
+
+__all__ = [
+    "BACKBONE_KEYS",
+    "LinearDecay",
+    "OptimMixin",
+    "check_optim_args",
+    "plain_hparams",
+    "to_plain",
+]
+
+BACKBONE_KEYS = ("sa_npoints", "sa_radii", "sa_nsamples", "sa_mlps", "fc_dims")
+"""Constructor arguments that describe the PointNet++ layout."""
+
+
+def to_plain(value: Any) -> Any:
+    """``value`` with OmegaConf containers, tuples and numpy scalars turned into plain types.
+
+    Checkpoints then hold only ints, floats, strs, bools, lists and dicts, so they load with
+    ``torch.load(weights_only=True)`` and without Hydra or OmegaConf.
+    """
+    if isinstance(value, DictConfig | ListConfig):
+        value = OmegaConf.to_container(value, resolve=True)
+    if isinstance(value, Mapping):
+        return {str(k): to_plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [to_plain(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, str | bytes):
+        return value.item()  # numpy / torch scalars
+    return value
+
+
+def plain_hparams(frame_locals: Mapping[str, Any]) -> dict[str, Any]:
+    """The constructor arguments in ``locals()`` (minus ``self``) as plain types."""
+    return {k: to_plain(v) for k, v in frame_locals.items() if k not in ("self", "__class__")}
+
+
+class LinearDecay:
+    """LR factor: 1 for ``constant_epochs`` epochs, then linear decay to 0 over ``decay_epochs``.
+
+    As in the 6-DOF GraspNet / VCGS training scripts: epoch ``e`` (0-based) gets
+    ``1 - max(0, e + 1 - constant_epochs) / (decay_epochs + 1)``, clamped at 0.
+    A class rather than a lambda so the scheduler state can be saved.
+    """
+
+    def __init__(self, constant_epochs: int, decay_epochs: int) -> None:
+        self.constant_epochs = int(constant_epochs)
+        self.decay_epochs = int(decay_epochs)
+
+    def __call__(self, epoch: int) -> float:
+        over = max(0, epoch + 1 - self.constant_epochs)
+        return max(0.0, 1.0 - over / float(self.decay_epochs + 1))
+
+
+class OptimMixin(L.LightningModule):
+    """Adam with an optional linear decay; reads ``lr``, ``betas``, ``weight_decay``,
+    ``constant_epochs`` and ``decay_epochs`` from ``self.hparams``."""
+
+    def configure_optimizers(self) -> Any:
+        """Adam(lr, betas, weight_decay), plus a per-epoch LambdaLR when ``decay_epochs > 0``."""
+        hp = self.hparams
+        opt = torch.optim.Adam(
+            self.parameters(),
+            lr=float(hp["lr"]),
+            betas=(float(hp["betas"][0]), float(hp["betas"][1])),
+            weight_decay=float(hp["weight_decay"]),
+        )
+        if int(hp["decay_epochs"]) <= 0:
+            return opt
+        sched = torch.optim.lr_scheduler.LambdaLR(
+            opt, LinearDecay(int(hp["constant_epochs"]), int(hp["decay_epochs"]))
+        )
+        return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "epoch"}}
+
+
+def check_optim_args(lr: float, betas: Any, constant_epochs: int, decay_epochs: int) -> None:
+    """Raise ``ValueError`` on bad optimiser arguments."""
+    if not lr > 0:
+        raise ValueError(f"lr: expected > 0, got {lr}")
+    if len(betas) != 2 or not all(0 <= float(b) < 1 for b in betas):
+        raise ValueError(f"betas: expected two values in [0, 1), got {betas}")
+    if constant_epochs < 0 or decay_epochs < 0:
+        raise ValueError(
+            f"constant_epochs, decay_epochs: expected >= 0, got {constant_epochs}, {decay_epochs}"
+        )

@@ -1,0 +1,450 @@
+"""The grasp CVAE of VCGS and of the 6-DOF GraspNet baselines (one class, configured).
+
+- VCGS: ``in_features=1``, the per-point target flag (1 = point in the target area A).
+- GraspNet: ``in_features=0`` on the whole cloud.
+- GraspNet-TaI ("target as input"): ``in_features=0`` fed only the points of A.
+
+Frames. Every method takes points and grasps in one caller frame F (e.g. the camera or object
+frame) and returns grasps in F. With ``center_input=True`` (default) the network works internally
+on the cloud minus its centroid and adds the centroid back to predicted translations, so
+absolute positions in F do not matter. Grasps are ``(B, 4, 4)`` poses of the grasp frame of
+:mod:`cgs.geometry.conventions`; quaternions are ``(w, x, y, z)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from cgs.geometry import control_points, matrix_to_pose7, quaternion_to_matrix, rt_to_matrix
+from cgs.models.components.pointnet2 import (
+    DEFAULT_FC_DIMS,
+    DEFAULT_SA_MLPS,
+    DEFAULT_SA_NPOINTS,
+    DEFAULT_SA_NSAMPLES,
+    DEFAULT_SA_RADII,
+    Grouping,
+    PointNet2,
+)
+
+__all__ = [
+    "GRASP_ENCODINGS",
+    "LATENT_PRIORS",
+    "GraspCVAE",
+    "GraspDecoder",
+    "center_cloud",
+    "check_cloud_batch",
+    "control_point_l1",
+    "encode_grasps",
+    "kl_divergence",
+]
+
+GRASP_ENCODINGS: dict[str, int] = {"mat16": 16, "pose7": 7}
+"""Grasp encodings fed to the encoder and their widths: the flattened 4x4 pose (released code)
+or ``[qw, qx, qy, qz, tx, ty, tz]`` (the paper)."""
+
+LATENT_PRIORS: tuple[str, ...] = ("normal", "uniform")
+"""Sampling priors: ``normal`` z ~ N(0, I) (VCGS), ``uniform`` z ~ U[-2, 2]^L (6-DOF GraspNet TF)."""
+
+UNIFORM_PRIOR_BOUND = 2.0
+"""Half width of the uniform latent prior."""
+
+
+def check_cloud_batch(
+    points: torch.Tensor, features: torch.Tensor | None, in_features: int
+) -> torch.Tensor:
+    """Validate a batch of clouds and return the features as a (B, N, C) tensor.
+
+    Args:
+        points: (B, N, 3) points.
+        features: (B, N, C) per-point features, or None when ``in_features == 0``.
+        in_features: the width C the network was built for.
+
+    Returns:
+        (B, N, C) features (an empty (B, N, 0) tensor when C = 0 and None was given).
+    """
+    if points.ndim != 3 or points.shape[-1] != 3:
+        raise ValueError(f"points: expected shape (B, N, 3), got {tuple(points.shape)}")
+    b, n, _ = points.shape
+    if features is None:
+        if in_features != 0:
+            raise ValueError(f"features: expected a (B, N, {in_features}) tensor, got None")
+        return points.new_zeros(b, n, 0)
+    if features.shape != (b, n, in_features):
+        raise ValueError(
+            f"features: expected shape ({b}, {n}, {in_features}) to match points "
+            f"{tuple(points.shape)}, got {tuple(features.shape)}"
+        )
+    return features.to(points.dtype)
+
+
+def center_cloud(points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Subtract each cloud's centroid.
+
+    Args:
+        points: (B, N, 3) points, frame F.
+
+    Returns:
+        centred: (B, N, 3) points minus their centroid.
+        centroid: (B, 1, 3) centroids in F.
+    """
+    centroid = points.mean(dim=1, keepdim=True)
+    return points - centroid, centroid
+
+
+def encode_grasps(grasps: torch.Tensor, encoding: str) -> torch.Tensor:
+    """Grasp poses as flat vectors for the encoder.
+
+    Args:
+        grasps: (B, 4, 4) grasp poses.
+        encoding: ``"mat16"`` (flattened pose, 16 values) or ``"pose7"`` ([q wxyz, t], 7 values).
+
+    Returns:
+        (B, D) encodings, D = ``GRASP_ENCODINGS[encoding]``.
+    """
+    if encoding == "mat16":
+        return grasps.reshape(grasps.shape[0], 16)
+    if encoding == "pose7":
+        return matrix_to_pose7(grasps)  # type: ignore[return-value]
+    raise ValueError(f"grasp_encoding: expected one of {list(GRASP_ENCODINGS)}, got {encoding!r}")
+
+
+def control_point_l1(
+    pred: torch.Tensor, target: torch.Tensor, gripper: str = "panda"
+) -> torch.Tensor:
+    """Control-point reconstruction error of each grasp (the VCGS / 6-DOF GraspNet loss).
+
+    For each grasp: the mean over the gripper's 6 control points of the L1 distance
+    ``sum_xyz |h(pred) - h(target)|`` (metres).
+
+    Args:
+        pred: (B, 4, 4) predicted grasp poses, frame F.
+        target: (B, 4, 4) target grasp poses, frame F.
+        gripper: gripper name giving the control points.
+
+    Returns:
+        (B,) per-grasp errors.
+    """
+    if pred.shape != target.shape or pred.shape[-2:] != (4, 4):
+        raise ValueError(
+            f"pred, target: expected two (B, 4, 4) tensors of the same shape, got "
+            f"{tuple(pred.shape)} and {tuple(target.shape)}"
+        )
+    diff = control_points(pred, gripper) - control_points(target.to(pred.dtype), gripper)
+    return diff.abs().sum(-1).mean(-1)  # type: ignore[union-attr]
+
+
+def kl_divergence(mu: torch.Tensor, logvar: torch.Tensor) -> torch.Tensor:
+    """KL(N(mu, diag exp(logvar)) || N(0, I)) of each example.
+
+    Args:
+        mu: (B, L) means.
+        logvar: (B, L) log variances.
+
+    Returns:
+        (B,) KL divergences (summed over the L latent dimensions).
+    """
+    return -0.5 * (1 + logvar - mu.pow(2) - logvar.exp()).sum(-1)
+
+
+class GraspDecoder(nn.Module):
+    """Q(G | O, A, z): PointNet++ on the cloud with per-point features ``[features, z]``.
+
+    The backbone and the two heads are separate submodules so that a later version can inject
+    z after the SA stack (``backbone.forward_sa`` once per cloud, then FC + heads per latent).
+
+    Args:
+        in_features: per-point input feature width C (0 for GraspNet / TaI).
+        latent_size: L.
+        backbone: keyword arguments of :class:`PointNet2` (radii, npoints, widths).
+    """
+
+    def __init__(self, in_features: int, latent_size: int, **backbone: object) -> None:
+        super().__init__()
+        self.in_features = int(in_features)
+        self.latent_size = int(latent_size)
+        self.backbone = PointNet2(self.in_features + self.latent_size, **backbone)  # type: ignore[arg-type]
+        self.q_head = nn.Linear(self.backbone.out_features, 4)
+        self.t_head = nn.Linear(self.backbone.out_features, 3)
+
+    def forward(
+        self,
+        points: torch.Tensor,
+        features: torch.Tensor,
+        z: torch.Tensor,
+        groupings: Sequence[Grouping | None] | None = None,
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Decode one grasp per (cloud, latent) pair.
+
+        Args:
+            points: (B, N, 3) points, network frame (centred by the caller if wanted).
+            features: (B, N, C) per-point features.
+            z: (B, L) latent codes.
+            groupings: optional shared FPS / ball-query indices (see :meth:`PointNet2.group`).
+
+        Returns:
+            q: (B, 4) unit quaternions (w, x, y, z).
+            t: (B, 3) translations, network frame, metres.
+        """
+        b, n, _ = points.shape
+        if z.shape != (b, self.latent_size):
+            raise ValueError(f"z: expected shape ({b}, {self.latent_size}), got {tuple(z.shape)}")
+        per_point = torch.cat([features, z[:, None, :].expand(b, n, self.latent_size)], dim=-1)
+        h = self.backbone(points, per_point, groupings)
+        return F.normalize(self.q_head(h), dim=-1), self.t_head(h)
+
+
+class GraspCVAE(nn.Module):
+    """Conditional VAE over grasp poses given a point cloud with per-point features.
+
+    Args:
+        in_features: per-point input feature width C: 1 for VCGS (target flag), 0 for GraspNet
+            and GraspNet-TaI.
+        latent_size: latent size L (2 in the paper).
+        grasp_encoding: how the encoder sees the grasp: ``"mat16"`` (released code, default)
+            or ``"pose7"`` (the paper).
+        latent_prior: sampling prior, ``"normal"`` (default) or ``"uniform"`` (U[-2, 2]^L).
+        center_input: work on the cloud minus its centroid (translations are restored).
+        gripper: gripper name for the control-point loss.
+        sa_npoints, sa_radii, sa_nsamples, sa_mlps, fc_dims: PointNet++ layout, shared by the
+            encoder and the decoder (see :class:`PointNet2`).
+    """
+
+    def __init__(
+        self,
+        in_features: int = 1,
+        latent_size: int = 2,
+        grasp_encoding: str = "mat16",
+        latent_prior: str = "normal",
+        center_input: bool = True,
+        gripper: str = "panda",
+        sa_npoints: Sequence[int] = DEFAULT_SA_NPOINTS,
+        sa_radii: Sequence[float] = DEFAULT_SA_RADII,
+        sa_nsamples: Sequence[int] = DEFAULT_SA_NSAMPLES,
+        sa_mlps: Sequence[Sequence[int]] = DEFAULT_SA_MLPS,
+        fc_dims: Sequence[int] = DEFAULT_FC_DIMS,
+    ) -> None:
+        super().__init__()
+        if grasp_encoding not in GRASP_ENCODINGS:
+            raise ValueError(
+                f"grasp_encoding: expected one of {list(GRASP_ENCODINGS)}, got {grasp_encoding!r}"
+            )
+        if latent_prior not in LATENT_PRIORS:
+            raise ValueError(
+                f"latent_prior: expected one of {list(LATENT_PRIORS)}, got {latent_prior!r}"
+            )
+        if in_features < 0 or latent_size < 1:
+            raise ValueError(
+                f"in_features, latent_size: expected >= 0 and >= 1, got {in_features}, "
+                f"{latent_size}"
+            )
+        self.in_features = int(in_features)
+        self.latent_size = int(latent_size)
+        self.grasp_encoding = grasp_encoding
+        self.latent_prior = latent_prior
+        self.center_input = bool(center_input)
+        self.gripper = gripper
+        backbone = dict(
+            sa_npoints=sa_npoints,
+            sa_radii=sa_radii,
+            sa_nsamples=sa_nsamples,
+            sa_mlps=sa_mlps,
+            fc_dims=fc_dims,
+        )
+        self.encoder = PointNet2(self.in_features + GRASP_ENCODINGS[grasp_encoding], **backbone)  # type: ignore[arg-type]
+        self.mu_head = nn.Linear(self.encoder.out_features, self.latent_size)
+        self.logvar_head = nn.Linear(self.encoder.out_features, self.latent_size)
+        self.decoder = GraspDecoder(self.in_features, self.latent_size, **backbone)
+
+    # -- internals -----------------------------------------------------------------------------
+
+    def _prepare(
+        self, points: torch.Tensor, features: torch.Tensor | None
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        feats = check_cloud_batch(points, features, self.in_features)
+        if self.center_input:
+            pc, centroid = center_cloud(points)
+        else:
+            pc, centroid = points, points.new_zeros(points.shape[0], 1, 3)
+        return pc, feats, centroid
+
+    @staticmethod
+    def _to_pose(q: torch.Tensor, t: torch.Tensor, centroid: torch.Tensor) -> torch.Tensor:
+        rot = quaternion_to_matrix(q)
+        return rt_to_matrix(rot, t + centroid[:, 0]).to(q.dtype)  # type: ignore[union-attr,arg-type]
+
+    # -- public API ----------------------------------------------------------------------------
+
+    def encode(
+        self, points: torch.Tensor, features: torch.Tensor | None, grasps: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Posterior parameters of z given a cloud and a grasp.
+
+        Args:
+            points: (B, N, 3) points, frame F.
+            features: (B, N, C) per-point features (None or (B, N, 0) when C = 0).
+            grasps: (B, 4, 4) grasp poses, frame F.
+
+        Returns:
+            mu: (B, L) means; logvar: (B, L) log variances.
+        """
+        pc, feats, centroid = self._prepare(points, features)
+        if grasps.shape != (points.shape[0], 4, 4):
+            raise ValueError(
+                f"grasps: expected shape ({points.shape[0]}, 4, 4), got {tuple(grasps.shape)}"
+            )
+        g = grasps.to(pc.dtype).clone()
+        g[:, :3, 3] = g[:, :3, 3] - centroid[:, 0]
+        code = encode_grasps(g, self.grasp_encoding)  # (B, D)
+        b, n, _ = pc.shape
+        per_point = torch.cat([feats, code[:, None, :].expand(b, n, code.shape[-1])], dim=-1)
+        h = self.encoder(pc, per_point)
+        return self.mu_head(h), self.logvar_head(h)
+
+    def decode(
+        self, points: torch.Tensor, features: torch.Tensor | None, z: torch.Tensor
+    ) -> torch.Tensor:
+        """One grasp per (cloud, latent) pair.
+
+        Args:
+            points: (B, N, 3) points, frame F.
+            features: (B, N, C) per-point features (None or (B, N, 0) when C = 0).
+            z: (B, L) latent codes.
+
+        Returns:
+            (B, 4, 4) grasp poses, frame F.
+        """
+        pc, feats, centroid = self._prepare(points, features)
+        q, t = self.decoder(pc, feats, z)
+        return self._to_pose(q, t, centroid)
+
+    def forward(
+        self,
+        points: torch.Tensor,
+        features: torch.Tensor | None,
+        grasps: torch.Tensor,
+        generator: torch.Generator | None = None,
+    ) -> dict[str, torch.Tensor]:
+        """Reconstruct grasps through the posterior.
+
+        In training mode z = mu + sigma * eps (reparameterised); in eval mode z = mu, so the
+        output is deterministic.
+
+        Args:
+            points: (B, N, 3) points, frame F.
+            features: (B, N, C) per-point features (None or (B, N, 0) when C = 0).
+            grasps: (B, 4, 4) target grasp poses, frame F.
+            generator: optional RNG for eps.
+
+        Returns:
+            ``grasps`` (B, 4, 4) reconstructed poses in F, ``mu`` and ``logvar`` (B, L),
+            ``z`` (B, L).
+        """
+        mu, logvar = self.encode(points, features, grasps)
+        if self.training:
+            eps = torch.randn(mu.shape, generator=generator, device=mu.device, dtype=mu.dtype)
+            z = mu + eps * torch.exp(0.5 * logvar)
+        else:
+            z = mu
+        return {"grasps": self.decode(points, features, z), "mu": mu, "logvar": logvar, "z": z}
+
+    def loss(
+        self, out: dict[str, torch.Tensor], grasps: torch.Tensor, kl_weight: float = 0.01
+    ) -> dict[str, torch.Tensor]:
+        """ELBO terms: control-point L1 reconstruction + ``kl_weight`` * KL.
+
+        Args:
+            out: the output of :meth:`forward`.
+            grasps: (B, 4, 4) target grasp poses, frame F.
+            kl_weight: alpha, weight of the KL term.
+
+        Returns:
+            Scalars ``loss``, ``recon`` (batch mean of :func:`control_point_l1`), ``kl`` (batch
+            mean of :func:`kl_divergence`).
+        """
+        recon = control_point_l1(out["grasps"], grasps, self.gripper).mean()
+        kl = kl_divergence(out["mu"], out["logvar"]).mean()
+        return {"loss": recon + kl_weight * kl, "recon": recon, "kl": kl}
+
+    def sample_latents(
+        self, num_samples: int, generator: torch.Generator | None = None
+    ) -> torch.Tensor:
+        """Latent codes from the prior.
+
+        Args:
+            num_samples: S.
+            generator: optional RNG.
+
+        Returns:
+            (S, L) codes, N(0, I) or U[-2, 2]^L per ``latent_prior``.
+        """
+        p = next(self.parameters())
+        shape = (int(num_samples), self.latent_size)
+        if self.latent_prior == "normal":
+            return torch.randn(shape, generator=generator, device=p.device, dtype=p.dtype)
+        u = torch.rand(shape, generator=generator, device=p.device, dtype=p.dtype)
+        return (2 * u - 1) * UNIFORM_PRIOR_BOUND
+
+    @torch.no_grad()
+    def sample(
+        self,
+        points: torch.Tensor,
+        features: torch.Tensor | None = None,
+        num_samples: int = 100,
+        generator: torch.Generator | None = None,
+        chunk_size: int = 100,
+        z: torch.Tensor | None = None,
+    ) -> torch.Tensor:
+        """Sample grasps on one cloud: one decoder pass per z on a copy of the cloud (the paper).
+
+        Runs in eval mode (BatchNorm running statistics) and without gradients; the module's
+        training flag is restored afterwards. FPS / ball-query indices are computed once and
+        shared by every copy.
+
+        Args:
+            points: (N, 3) or (1, N, 3) points, frame F.
+            features: (N, C) or (1, N, C) per-point features; None when C = 0.
+            num_samples: S, grasps to draw.
+            generator: optional RNG for the latents.
+            chunk_size: copies decoded per pass (bounds memory: about 40 MB per copy).
+            z: optional (S, L) latents to decode instead of drawing them.
+
+        Returns:
+            (S, 4, 4) grasp poses, frame F.
+        """
+        if points.ndim == 2:
+            points = points[None]
+            features = None if features is None else features[None]
+        if points.shape[0] != 1:
+            raise ValueError(
+                f"points: expected one cloud, (N, 3) or (1, N, 3), got {tuple(points.shape)}"
+            )
+        if chunk_size < 1:
+            raise ValueError(f"chunk_size: expected >= 1, got {chunk_size}")
+        pc, feats, centroid = self._prepare(points, features)
+        if z is None:
+            z = self.sample_latents(num_samples, generator)
+        elif z.shape != (num_samples, self.latent_size):
+            raise ValueError(
+                f"z: expected shape ({num_samples}, {self.latent_size}), got {tuple(z.shape)}"
+            )
+        was_training = self.training
+        self.eval()
+        try:
+            groupings = self.decoder.backbone.group(pc)
+            out = []
+            n = pc.shape[1]
+            for zc in z.to(pc.dtype).split(chunk_size):
+                s = zc.shape[0]
+                q, t = self.decoder(
+                    pc.expand(s, n, 3), feats.expand(s, n, self.in_features), zc, groupings
+                )
+                out.append(self._to_pose(q, t, centroid.expand(s, 1, 3)))
+        finally:
+            self.train(was_training)
+        if not out:
+            return pc.new_zeros(0, 4, 4)
+        return torch.cat(out)
