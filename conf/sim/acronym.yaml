@@ -1,0 +1,52 @@
+# ACRONYM's FleX-like test: the gripper closes on a force cap; no gravity; shake up/down along
+# the approach axis, then rotate about an axis parallel to the finger joints (x); success iff
+# the object touches both fingers throughout.
+defaults:
+  - sim_schema
+  - _self_
+
+name: acronym
+timestep: 0.002
+integrator: implicitfast
+solver: Newton
+iterations: 30
+ls_iterations: 10
+cone: elliptic
+impratio: 1.0
+noslip_iterations: 0
+condim: 4
+torsional_friction: 0.005
+rolling_friction: 0.0001
+solref: [0.01, 1.0]
+solimp: [0.95, 0.99, 0.001, 0.5, 2.0]
+margin: 0.0
+multiccd: true
+hand_armature: 100.0
+track_gain: 50.0
+finger_kp: 2000.0
+finger_kv: 20.0
+finger_armature: 0.01
+finger_friction_scale: 1.0
+couple_fingers: true
+closing_speed: 0.05
+closing_force: 20.0
+closing_settle: 0.2
+gravity: 0.0
+gravity_dir_obj: [0.0, 0.0, -1.0]
+gravity_during_closing: false
+gravity_duration: 0.3
+pivot: [0.0, 0.0, 0.089085]
+shake:
+  # shake up/down along the approach axis
+  - {kind: linear, axis: [0.0, 0.0, 1.0], amplitude: 0.05, frequency: 2.0, cycles: 2}
+  # rotation about an axis parallel to the finger joints (x) through the center point
+  - {kind: angular, axis: [1.0, 0.0, 0.0], amplitude: 0.5, frequency: 2.0, cycles: 2}
+criterion: both_fingers
+check_every: 10
+grace_steps: 2
+initial_penetration: 0.001
+min_gap: 0.001
+max_speed: 20.0
+max_steps: 5000
+pose_noise_m: 0.0
+pose_noise_rad: 0.0

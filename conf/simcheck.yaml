@@ -1,0 +1,23 @@
+# python -m cgs.simcheck acronym_h5=PATH mesh_root=DIR num_grasps=400 sim=acronym seed=0
+defaults:
+  - sim: acronym
+  - override hydra/job_logging: stdout
+  - _self_
+
+acronym_h5: null       # path of one ACRONYM .h5 file (grasps + FleX labels)
+mesh_root: null        # folder holding the meshes (object/file is resolved against it or its parent)
+num_grasps: 400        # balanced: half FleX positives, half negatives
+seed: 0                # grasp sampling and simulation seed
+workers: 2             # simulation processes
+progress: true         # tqdm bar on stderr
+out: null              # optional JSON file with the report and per-grasp outcomes
+cache_dir: null        # CoACD cache; null: ~/.cache/cgs/coacd
+mass: null             # kg; null: the h5's object/mass
+friction: null         # null: the h5's object/friction
+use_h5_com: true       # center of mass from the h5 (else the mesh's centroid)
+decomposition: {}      # CoACD options overriding cgs.sim.objects.COACD_DEFAULTS
+
+hydra:
+  output_subdir: null
+  run:
+    dir: .

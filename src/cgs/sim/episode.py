@@ -1,0 +1,236 @@
+"""One shake-test trial: place, close, gravity, shake; classify what happened.
+
+Phases (all times from :class:`cgs.sim.config.SimConfig`):
+
+1. The open hand is placed at the grasp pose; a hand-object penetration deeper than
+   ``initial_penetration`` ends the trial as ``INITIAL_COLLISION``.
+2. Closing: each finger's servo target ramps from open to closed at ``closing_speed``; the servo
+   force is capped at ``closing_force``, so the fingers stop on the object and squeeze it with that
+   force. Fingers that meet (gap < ``min_gap``) or touch nothing end the trial as ``EMPTY``.
+3. Gravity (``gravity`` > 0) in the object frame's ``gravity_dir_obj`` for ``gravity_duration``.
+4. The shake phases in order (hand joints velocity-driven along the phase's profile).
+
+Every ``check_every`` steps the success criterion is evaluated; more than ``grace_steps``
+consecutive failed checks end the trial as ``DROPPED``. NaN, a bad-acceleration warning or an
+object faster than ``max_speed`` ends it as ``UNSTABLE``.
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+
+import mujoco
+import numpy as np
+
+from cgs.sim.config import SimConfig
+from cgs.sim.model import SceneModel
+
+__all__ = ["Outcome", "TrialFigures", "run_trial"]
+
+
+class Outcome(IntEnum):
+    """What a trial ended as."""
+
+    SUCCESS = 0
+    DROPPED = 1
+    INITIAL_COLLISION = 2
+    EMPTY = 3
+    UNSTABLE = 4
+
+
+TrialFigures = dict[str, float]
+"""outcome, lin/ang displacement while closing and shaking, width after closing, steps."""
+
+_NAN = float("nan")
+
+
+def _quat_angle(q1: np.ndarray, q2: np.ndarray) -> float:
+    dot = abs(float(np.dot(q1, q2)) / (np.linalg.norm(q1) * np.linalg.norm(q2)))
+    return 2.0 * math.acos(min(1.0, dot))
+
+
+def _rel_pose(sm: SceneModel) -> tuple[np.ndarray, np.ndarray]:
+    """Object pose in the hand frame: (3,) position and (4,) wxyz quaternion."""
+    d = sm.data
+    p_h, q_h = d.xpos[sm.hand_body], d.xquat[sm.hand_body]
+    p_o, q_o = d.xpos[sm.obj_body], d.xquat[sm.obj_body]
+    qinv = np.empty(4)
+    mujoco.mju_negQuat(qinv, q_h)
+    p = np.empty(3)
+    mujoco.mju_rotVecQuat(p, p_o - p_h, qinv)
+    q = np.empty(4)
+    mujoco.mju_mulQuat(q, qinv, q_o)
+    return p, q
+
+
+def _contacts(sm: SceneModel, min_dist: float = math.inf) -> tuple[bool, bool, float]:
+    """(touches finger_pos, touches finger_neg, deepest hand-object penetration >= 0)."""
+    d = sm.data
+    n = d.ncon
+    if n == 0:
+        return False, False, 0.0
+    g = d.contact.geom[:n]
+    dist = d.contact.dist[:n]
+    is_obj = np.isin(g, sm.obj_geoms)
+    hand_obj = is_obj[:, 0] ^ is_obj[:, 1]
+    other = np.where(is_obj[:, 0], g[:, 1], g[:, 0])
+    sel = hand_obj & (dist < min_dist)
+    fp = bool(np.any(sel & (other == sm.finger_geoms[0])))
+    fn = bool(np.any(sel & (other == sm.finger_geoms[1])))
+    depth = float(max(0.0, -dist[hand_obj].min())) if hand_obj.any() else 0.0
+    return fp, fn, depth
+
+
+def _gap(sm: SceneModel) -> float:
+    q = sm.data.qpos[sm.finger_qpos]
+    return float(sm.max_opening - q[0] - q[1])
+
+
+def _unstable(sm: SceneModel, cfg: SimConfig) -> bool:
+    d = sm.data
+    if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+        return True
+    if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+        return True
+    v = d.qvel[sm.obj_qvel : sm.obj_qvel + 3]
+    return float(np.dot(v, v)) > cfg.max_speed**2
+
+
+def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialFigures:
+    """Simulate one grasp and return its figures.
+
+    Args:
+        sm: the compiled scene (reset here; reusable across trials).
+        T_obj_grasp: (4, 4) rigid grasp pose in the object frame (metres).
+        cfg: the protocol.
+
+    Returns:
+        ``outcome`` (an :class:`Outcome` value), ``lin_disp_closing_m``,
+        ``ang_disp_closing_rad`` (object motion while closing, object frame),
+        ``lin_disp_shaking_m``, ``ang_disp_shaking_rad`` (object motion relative to the hand
+        from the end of closing to the end of the trial or the drop), ``width_m`` (finger gap
+        after closing) and ``steps``.
+    """
+    m, d = sm.model, sm.data
+    mujoco.mj_resetData(m, d)
+    m.opt.gravity[:] = 0.0
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T_obj_grasp[:3, :3]).reshape(-1))
+    d.mocap_pos[0] = T_obj_grasp[:3, 3]
+    d.mocap_quat[0] = quat
+    mujoco.mj_forward(m, d)
+    out: TrialFigures = {
+        "outcome": float(Outcome.SUCCESS),
+        "lin_disp_closing_m": _NAN,
+        "ang_disp_closing_rad": _NAN,
+        "lin_disp_shaking_m": _NAN,
+        "ang_disp_shaking_rad": _NAN,
+        "width_m": _NAN,
+        "steps": 0.0,
+    }
+    _, _, depth = _contacts(sm)
+    if depth > cfg.initial_penetration:
+        out["outcome"] = float(Outcome.INITIAL_COLLISION)
+        return out
+
+    dt = cfg.timestep
+    steps = 0
+    gdir = np.asarray(cfg.gravity_dir_obj, float)
+    gvec = cfg.gravity * gdir / max(np.linalg.norm(gdir), 1e-12) if cfg.gravity > 0 else np.zeros(3)
+    if cfg.gravity_during_closing:
+        m.opt.gravity[:] = gvec
+    p0 = d.qpos[sm.obj_qpos : sm.obj_qpos + 3].copy()
+    q0 = d.qpos[sm.obj_qpos + 3 : sm.obj_qpos + 7].copy()
+    sq, sv = sm.shake_qpos, sm.shake_qvel
+    k = cfg.track_gain
+
+    def step_hand(qdes: np.ndarray, vdes: np.ndarray) -> None:
+        d.qvel[sv] = vdes + k * (qdes - d.qpos[sq])
+        mujoco.mj_step(m, d)
+
+    zeros = np.zeros(len(sq))
+    # --- closing
+    n_close = math.ceil(cfg.closing_duration / dt)
+    ramp = cfg.closing_speed * dt
+    for i in range(n_close):
+        d.ctrl[:] = min(sm.travel, (i + 1) * ramp)
+        step_hand(zeros, zeros)
+        steps += 1
+        if i % cfg.check_every == 0 and _unstable(sm, cfg):
+            out["outcome"] = float(Outcome.UNSTABLE)
+            out["steps"] = steps
+            return out
+    if _unstable(sm, cfg):
+        out["outcome"] = float(Outcome.UNSTABLE)
+        out["steps"] = steps
+        return out
+    p1 = d.qpos[sm.obj_qpos : sm.obj_qpos + 3]
+    q1 = d.qpos[sm.obj_qpos + 3 : sm.obj_qpos + 7]
+    out["lin_disp_closing_m"] = float(np.linalg.norm(p1 - p0))
+    out["ang_disp_closing_rad"] = _quat_angle(q0, q1)
+    out["width_m"] = _gap(sm)
+    fp, fn, _ = _contacts(sm)
+    if out["width_m"] < cfg.min_gap or not (fp or fn):
+        out["outcome"] = float(Outcome.EMPTY)
+        out["steps"] = steps
+        return out
+    rp0, rq0 = _rel_pose(sm)
+
+    def held() -> bool:
+        fp, fn, _ = _contacts(sm)
+        if cfg.criterion == "both_fingers":
+            return fp and fn
+        return (fp or fn) and _gap(sm) >= cfg.min_gap
+
+    # --- gravity hold and shake phases, as (phase index or -1, number of steps)
+    schedule: list[tuple[int, int]] = []
+    if cfg.gravity > 0:
+        schedule.append((-1, math.ceil(cfg.gravity_duration / dt)))
+    for j, ph in enumerate(cfg.shake):
+        schedule.append((j, math.ceil(ph.duration / dt)))
+    m.opt.gravity[:] = gvec
+    fails = 0
+    dropped = False
+    qdes = zeros.copy()
+    vdes = zeros.copy()
+    for j, n in schedule:
+        if dropped:
+            break
+        ph = cfg.shake[j] if j >= 0 else None
+        w = 2.0 * math.pi * ph.frequency if ph is not None else 0.0
+        for i in range(n):
+            if ph is not None:
+                t = (i + 1) * dt
+                qdes[:] = 0.0
+                vdes[:] = 0.0
+                qdes[j] = 0.5 * ph.amplitude * (1.0 - math.cos(w * t))
+                vdes[j] = 0.5 * ph.amplitude * w * math.sin(w * t)
+            step_hand(qdes, vdes)
+            steps += 1
+            if steps >= cfg.max_steps:
+                break
+            if i % cfg.check_every == 0:
+                if _unstable(sm, cfg):
+                    out["outcome"] = float(Outcome.UNSTABLE)
+                    out["steps"] = steps
+                    return out
+                if held():
+                    fails = 0
+                else:
+                    fails += 1
+                    if fails > cfg.grace_steps:
+                        dropped = True
+                        break
+    if _unstable(sm, cfg):
+        out["outcome"] = float(Outcome.UNSTABLE)
+        out["steps"] = steps
+        return out
+    if not dropped and not held():
+        dropped = True
+    rp1, rq1 = _rel_pose(sm)
+    out["lin_disp_shaking_m"] = float(np.linalg.norm(rp1 - rp0))
+    out["ang_disp_shaking_rad"] = _quat_angle(rq0, rq1)
+    out["outcome"] = float(Outcome.DROPPED if dropped else Outcome.SUCCESS)
+    out["steps"] = steps
+    return out

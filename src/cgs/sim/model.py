@@ -1,0 +1,215 @@
+"""Builds the MuJoCo scene of one shake test: a free object and a velocity-driven Panda hand.
+
+World frame = object frame at the start of a trial. The object is a free body at the origin.
+The hand hangs from a mocap body placed at the grasp pose (the grasp frame of
+:mod:`cgs.geometry.conventions`); under it one joint per shake phase (slide or hinge about
+``SimConfig.pivot``) carries the hand, whose joints are driven by setting their velocity every
+step (with a large armature, contact forces do not deflect it). The two fingers slide along x on
+position servos with a force cap, optionally coupled by an equality constraint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from cgs.geometry import GripperSpec
+from cgs.sim.config import SimConfig
+from cgs.sim.objects import Primitive, SimObject
+
+__all__ = [
+    "FINGER_NEG",
+    "FINGER_POS",
+    "HAND",
+    "HAND_ROOT",
+    "OBJECT",
+    "SceneModel",
+    "build_model",
+    "scene_xml",
+]
+
+OBJECT = "object"
+HAND_ROOT = "hand_root"
+HAND = "hand"
+FINGER_POS = "finger_pos"
+FINGER_NEG = "finger_neg"
+
+# Collision bits: hand geoms collide with object geoms only.
+_HAND_BITS = 'contype="1" conaffinity="2"'
+_OBJ_BITS = 'contype="2" conaffinity="1"'
+
+
+def _f(v: object) -> str:
+    return " ".join(f"{float(x):.9g}" for x in np.asarray(v, float).reshape(-1))
+
+
+def _contact_attrs(cfg: SimConfig, friction: float) -> str:
+    return (
+        f'condim="{cfg.condim}" friction="{_f([friction, cfg.torsional_friction, cfg.rolling_friction])}" '
+        f'solref="{_f(cfg.solref)}" solimp="{_f(cfg.solimp)}" margin="{cfg.margin:.9g}"'
+    )
+
+
+def scene_xml(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> str:
+    """MJCF text of the scene (fingers open, hand at the identity pose)."""
+    fr = obj.friction * cfg.finger_friction_scale
+    cattr = _contact_attrs(cfg, fr)
+    assets, ogeoms = [], []
+    vols = []
+    for i, p in enumerate(obj.parts):
+        if isinstance(p, Primitive):
+            ogeoms.append(
+                f'<geom name="obj_{i}" type="{p.kind}" size="{_f(p.size)}" pos="{_f(p.pos)}" '
+                f'quat="{_f(p.quat)}" {_OBJ_BITS} {cattr} rgba="0.8 0.5 0.2 1"/>'
+            )
+        else:
+            assets.append(f'<mesh name="hull_{i}" vertex="{_f(p)}"/>')
+            ogeoms.append(
+                f'<geom name="obj_{i}" type="mesh" mesh="hull_{i}" {_OBJ_BITS} {cattr} rgba="0.8 0.5 0.2 1"/>'
+            )
+        vols.append(i)
+    if obj.inertia is not None:
+        com = obj.com if obj.com is not None else np.zeros(3)
+        inr = obj.inertia
+        full = [inr[0, 0], inr[1, 1], inr[2, 2], inr[0, 1], inr[0, 2], inr[1, 2]]
+        inertial = f'<inertial pos="{_f(com)}" mass="{obj.mass:.9g}" fullinertia="{_f(full)}"/>'
+    else:
+        inertial = ""  # from the geoms at uniform density, rescaled to obj.mass after compiling
+
+    travel = gripper.max_opening / 2
+    hand_boxes = [b for b in gripper.boxes if b.link == "hand"]
+    hvol = np.array([np.prod(b.half_size * 2) for b in hand_boxes])
+    hgeoms = [
+        f'<geom name="hand_{b.name}" type="box" size="{_f(b.half_size)}" pos="{_f(b.center)}" '
+        f'mass="{gripper.hand_mass * v / hvol.sum():.9g}" {_HAND_BITS} {cattr} rgba="0.3 0.3 0.35 1"/>'
+        for b, v in zip(hand_boxes, hvol, strict=True)
+    ]
+    joints = []
+    for k, ph in enumerate(cfg.shake):
+        axis = np.asarray(ph.axis, float)
+        axis = axis / np.linalg.norm(axis)
+        if ph.kind == "linear":
+            joints.append(
+                f'<joint name="shake_{k}" type="slide" axis="{_f(axis)}" armature="{cfg.hand_armature:.9g}"/>'
+            )
+        else:
+            joints.append(
+                f'<joint name="shake_{k}" type="hinge" axis="{_f(axis)}" pos="{_f(cfg.pivot)}" '
+                f'armature="{cfg.hand_armature:.9g}"/>'
+            )
+    if not joints:  # keep the hand a moving body so the scene layout never changes
+        joints.append(
+            f'<joint name="shake_none" type="slide" axis="0 0 1" armature="{cfg.hand_armature:.9g}"/>'
+        )
+
+    def finger(link: str, sign: float) -> str:
+        b = gripper.box(link)
+        return (
+            f'<body name="{link}">'
+            f'<joint name="{link}" type="slide" axis="{_f([-sign, 0, 0])}" range="0 {travel:.9g}" '
+            f'limited="true" armature="{cfg.finger_armature:.9g}" damping="0"/>'
+            f'<geom name="{link}" type="box" size="{_f(b.half_size)}" pos="{_f(b.center)}" '
+            f'mass="{gripper.finger_mass:.9g}" {_HAND_BITS} {cattr} rgba="0.6 0.6 0.65 1"/>'
+            f"</body>"
+        )
+
+    couple = (
+        f'<equality><joint joint1="{FINGER_NEG}" joint2="{FINGER_POS}" polycoef="0 1 0 0 0" '
+        f'solref="0.005 1"/></equality>'
+        if cfg.couple_fingers
+        else ""
+    )
+    actuators = "".join(
+        f'<position name="{link}" joint="{link}" kp="{cfg.finger_kp:.9g}" kv="{cfg.finger_kv:.9g}" '
+        f'ctrlrange="0 {travel:.9g}" forcerange="{-cfg.closing_force:.9g} {cfg.closing_force:.9g}" '
+        f'forcelimited="true"/>'
+        for link in (FINGER_POS, FINGER_NEG)
+    )
+    return f"""<mujoco model="cgs_shake">
+  <compiler angle="radian" autolimits="true" boundmass="1e-6" boundinertia="1e-10"/>
+  <option timestep="{cfg.timestep:.9g}" integrator="{cfg.integrator}" solver="{cfg.solver}"
+          iterations="{cfg.iterations}" ls_iterations="{cfg.ls_iterations}" cone="{cfg.cone}"
+          impratio="{cfg.impratio:.9g}" noslip_iterations="{cfg.noslip_iterations}" gravity="0 0 0"/>
+  <asset>{"".join(assets)}</asset>
+  <worldbody>
+    <body name="{OBJECT}">
+      <freejoint name="{OBJECT}"/>
+      {inertial}
+      {"".join(ogeoms)}
+    </body>
+    <body name="{HAND_ROOT}" mocap="true">
+      <body name="{HAND}">
+        {"".join(joints)}
+        {"".join(hgeoms)}
+        {finger(FINGER_POS, 1.0)}
+        {finger(FINGER_NEG, -1.0)}
+      </body>
+    </body>
+  </worldbody>
+  {couple}
+  <actuator>{actuators}</actuator>
+</mujoco>"""
+
+
+@dataclass
+class SceneModel:
+    """A compiled scene and the indices a trial needs."""
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    obj_body: int
+    hand_body: int
+    obj_qpos: int
+    obj_qvel: int
+    shake_qpos: np.ndarray
+    shake_qvel: np.ndarray
+    finger_qpos: np.ndarray
+    obj_geoms: np.ndarray
+    hand_geoms: np.ndarray
+    finger_geoms: tuple[int, int]
+    travel: float
+    max_opening: float
+
+
+def build_model(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> SceneModel:
+    """Compile the scene of ``obj`` for ``cfg`` and ``gripper``."""
+    xml = scene_xml(obj, cfg, gripper)
+    try:
+        m = mujoco.MjModel.from_xml_string(xml)
+    except Exception as e:
+        raise ValueError(
+            f"build_model: MuJoCo could not compile the scene of {obj.name!r}: {e}"
+        ) from e
+    ob = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, OBJECT)
+    if obj.inertia is None:  # scale the geometry-derived inertia to the requested mass
+        k = obj.mass / float(m.body_mass[ob])
+        m.body_mass[ob] *= k
+        m.body_inertia[ob] *= k
+    if not cfg.multiccd:
+        m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MULTICCD)
+    d = mujoco.MjData(m)
+    hb = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, HAND)
+    jn = [m.joint(j).name for j in range(m.njnt)]
+    shake_j = [j for j, n in enumerate(jn) if n.startswith("shake_")]
+    fj = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in (FINGER_POS, FINGER_NEG)]
+    geom_body = np.asarray(m.geom_bodyid)
+    fg = tuple(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n) for n in (FINGER_POS, FINGER_NEG))
+    oj = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, OBJECT)
+    return SceneModel(
+        model=m,
+        data=d,
+        obj_body=ob,
+        hand_body=hb,
+        obj_qpos=int(m.jnt_qposadr[oj]),
+        obj_qvel=int(m.jnt_dofadr[oj]),
+        shake_qpos=np.array([m.jnt_qposadr[j] for j in shake_j], int),
+        shake_qvel=np.array([m.jnt_dofadr[j] for j in shake_j], int),
+        finger_qpos=np.array([m.jnt_qposadr[j] for j in fj], int),
+        obj_geoms=np.flatnonzero(geom_body == ob),
+        hand_geoms=np.flatnonzero(geom_body != ob),
+        finger_geoms=(int(fg[0]), int(fg[1])),
+        travel=gripper.max_opening / 2,
+        max_opening=gripper.max_opening,
+    )

@@ -1,0 +1,388 @@
+"""Objects for the shake test: primitives or convex decompositions of meshes, with mass properties.
+
+All geometry is in the object frame, metres. A mesh is split into convex hulls by CoACD once;
+the hulls are cached on disk under a key made of the mesh's bytes and the decomposition options,
+so the same mesh is never decomposed twice.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "COACD_DEFAULTS",
+    "PRIMITIVE_KINDS",
+    "Primitive",
+    "SimObject",
+    "decompose_mesh",
+    "default_cache_dir",
+]
+
+log = logging.getLogger(__name__)
+
+PRIMITIVE_KINDS = {"box": 3, "cylinder": 2, "sphere": 1, "capsule": 2}
+"""Primitive kinds and the length of their MuJoCo ``size``."""
+
+MAX_EXTENT_M = 2.0
+"""Objects larger than this along any axis are rejected (likely a unit error: mm instead of m)."""
+
+CACHE_VERSION = 1
+
+COACD_DEFAULTS: dict[str, Any] = {
+    "threshold": 0.05,
+    "max_convex_hull": 24,
+    "preprocess_resolution": 40,
+    "resolution": 1000,
+    "decimate": True,
+    "max_ch_vertex": 48,
+    "seed": 0,
+}
+"""CoACD options of :func:`decompose_mesh` (the mug: 24 hulls of <= 48 vertices in about 1 min)."""
+
+
+def default_cache_dir() -> Path:
+    """``~/.cache/cgs/coacd``: where decompositions are kept unless told otherwise."""
+    return Path.home() / ".cache" / "cgs" / "coacd"
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """A MuJoCo primitive in the object frame.
+
+    Attributes:
+        kind: ``box``, ``cylinder``, ``sphere`` or ``capsule``.
+        size: MuJoCo size: box (3,) half extents; cylinder/capsule (radius, half_length) with the
+            axis along local z; sphere (radius,). Metres.
+        pos: (3,) center, metres.
+        quat: (4,) orientation, wxyz.
+    """
+
+    kind: str
+    size: tuple[float, ...]
+    pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if self.kind not in PRIMITIVE_KINDS:
+            raise ValueError(
+                f"Primitive.kind: expected one of {sorted(PRIMITIVE_KINDS)}, got {self.kind!r}"
+            )
+        size = np.asarray(self.size, float).reshape(-1)
+        n = PRIMITIVE_KINDS[self.kind]
+        if size.shape != (n,) or not np.all(np.isfinite(size)) or not np.all(size > 0):
+            raise ValueError(
+                f"Primitive({self.kind}).size: expected {n} positive numbers, got {self.size!r}"
+            )
+        if size.max() * 2 > MAX_EXTENT_M:
+            raise ValueError(
+                f"Primitive({self.kind}).size: {self.size!r} is larger than {MAX_EXTENT_M} m"
+            )
+        pos = np.asarray(self.pos, float)
+        quat = np.asarray(self.quat, float)
+        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
+            raise ValueError(f"Primitive.pos: expected 3 finite numbers, got {self.pos!r}")
+        if quat.shape != (4,) or not np.all(np.isfinite(quat)) or np.linalg.norm(quat) < 1e-8:
+            raise ValueError(
+                f"Primitive.quat: expected a non-zero wxyz quaternion, got {self.quat!r}"
+            )
+        object.__setattr__(self, "size", tuple(map(float, size)))
+        object.__setattr__(self, "pos", tuple(map(float, pos)))
+        object.__setattr__(self, "quat", tuple(map(float, quat / np.linalg.norm(quat))))
+
+
+@dataclass
+class SimObject:
+    """A rigid object for :func:`cgs.sim.evaluate_grasps`.
+
+    Attributes:
+        name: label for reports.
+        parts: collision geometry: :class:`Primitive` s, or (V, 3) float arrays of convex hull
+            vertices in the object frame.
+        mass: kg, > 0.
+        friction: sliding friction coefficient with the fingers.
+        com: (3,) center of mass, object frame; None: the geometry's centroid.
+        inertia: (3, 3) inertia about the com in object axes, kg m^2; None: from the geometry
+            at uniform density, scaled to ``mass``.
+        extent: (2, 3) axis-aligned bounds of the geometry, metres.
+        mesh_hash: hash of the source mesh (None for primitives).
+    """
+
+    name: str
+    parts: list[Any]
+    mass: float
+    friction: float = 1.0
+    com: np.ndarray | None = None
+    inertia: np.ndarray | None = None
+    extent: np.ndarray = field(default_factory=lambda: np.zeros((2, 3)))
+    mesh_hash: str | None = None
+
+    def __post_init__(self) -> None:
+        if not self.parts:
+            raise ValueError(
+                f"SimObject {self.name!r}: parts is empty; expected primitives or hulls"
+            )
+        if not (np.isfinite(self.mass) and self.mass > 0):
+            raise ValueError(
+                f"SimObject {self.name!r}: mass must be a finite number > 0 kg, got {self.mass}"
+            )
+        if not (np.isfinite(self.friction) and self.friction >= 0):
+            raise ValueError(f"SimObject {self.name!r}: friction must be >= 0, got {self.friction}")
+        pts = []
+        for i, p in enumerate(self.parts):
+            if isinstance(p, Primitive):
+                r = float(np.max(p.size)) + (p.size[1] if p.kind == "capsule" else 0.0)
+                pts.append(np.asarray(p.pos) + np.array([[-r] * 3, [r] * 3]))
+            else:
+                v = np.asarray(p, dtype=float)
+                if v.ndim != 2 or v.shape[1] != 3 or len(v) < 4 or not np.all(np.isfinite(v)):
+                    raise ValueError(
+                        f"SimObject {self.name!r}: part {i} must be a Primitive or (V>=4, 3) finite "
+                        f"hull vertices, got shape {v.shape}"
+                    )
+                self.parts[i] = v
+                pts.append(v)
+        allp = np.concatenate(pts)
+        self.extent = np.stack([allp.min(0), allp.max(0)])
+        size = self.extent[1] - self.extent[0]
+        if size.max() > MAX_EXTENT_M:
+            raise ValueError(
+                f"SimObject {self.name!r}: extent {size.round(3).tolist()} m exceeds {MAX_EXTENT_M} m "
+                "(is the mesh in millimetres? pass it scaled to metres)"
+            )
+        if self.com is not None:
+            self.com = np.asarray(self.com, float).reshape(3)
+            if not np.all(np.isfinite(self.com)):
+                raise ValueError(f"SimObject {self.name!r}: com must be finite, got {self.com}")
+        if self.inertia is not None:
+            inertia = np.asarray(self.inertia, float).reshape(3, 3)
+            ev = np.linalg.eigvalsh((inertia + inertia.T) / 2)
+            if not np.all(np.isfinite(inertia)) or ev.min() <= 0:
+                raise ValueError(
+                    f"SimObject {self.name!r}: inertia must be symmetric positive definite"
+                )
+            self.inertia = (inertia + inertia.T) / 2
+
+    @property
+    def is_mesh(self) -> bool:
+        return not all(isinstance(p, Primitive) for p in self.parts)
+
+    @classmethod
+    def from_primitives(
+        cls,
+        parts: list[Primitive],
+        name: str = "primitive",
+        mass: float | None = None,
+        density: float = 150.0,
+        friction: float = 1.0,
+    ) -> SimObject:
+        """An object made of primitives (they stay primitives in MuJoCo).
+
+        Args:
+            parts: primitives in the object frame.
+            name: label.
+            mass: kg; None: ``density`` times the summed part volumes (overlaps count twice).
+            density: kg/m^3, used when ``mass`` is None and for the inertia's shape.
+            friction: sliding friction with the fingers.
+        """
+        if not parts:
+            raise ValueError(f"SimObject.from_primitives({name!r}): parts is empty")
+        for p in parts:
+            if not isinstance(p, Primitive):
+                raise ValueError(
+                    f"SimObject.from_primitives({name!r}): expected Primitive parts, got {type(p).__name__}"
+                )
+        if not (np.isfinite(density) and density > 0):
+            raise ValueError(
+                f"SimObject.from_primitives({name!r}): density must be > 0, got {density}"
+            )
+        vol = sum(_primitive_volume(p) for p in parts)
+        if mass is None:
+            mass = density * vol
+        return cls(name=name, parts=list(parts), mass=float(mass), friction=float(friction))
+
+    @classmethod
+    def from_mesh(
+        cls,
+        mesh: Any,
+        name: str = "mesh",
+        mass: float | None = None,
+        density: float = 150.0,
+        friction: float = 1.0,
+        com: np.ndarray | None = None,
+        cache_dir: str | Path | None = None,
+        require_watertight: bool = True,
+        **decomposition: Any,
+    ) -> SimObject:
+        """An object from a triangle mesh, split into convex hulls by CoACD (cached on disk).
+
+        Args:
+            mesh: ``trimesh.Trimesh`` already scaled to metres, in the object frame.
+            name: label.
+            mass: kg; None: ``density`` times the mesh volume.
+            density: kg/m^3.
+            friction: sliding friction with the fingers.
+            com: (3,) center of mass override (e.g. ACRONYM's ``object/com``).
+            cache_dir: folder of the decomposition cache; None: :func:`default_cache_dir`.
+            require_watertight: raise on a mesh that is not watertight (its volume, mass and
+                inertia are then undefined); False falls back to its convex hull's.
+            **decomposition: ``coacd.run_coacd`` options overriding :data:`COACD_DEFAULTS`
+                (``threshold``, ``max_convex_hull``, ``resolution``, ``seed``, ...).
+        """
+        import trimesh
+
+        if not isinstance(mesh, trimesh.Trimesh):
+            raise ValueError(
+                f"SimObject.from_mesh({name!r}): expected a trimesh.Trimesh, got {type(mesh).__name__}"
+            )
+        if len(mesh.faces) == 0 or len(mesh.vertices) < 4:
+            raise ValueError(
+                f"SimObject.from_mesh({name!r}): the mesh is empty ({len(mesh.vertices)} vertices, {len(mesh.faces)} faces)"
+            )
+        if not np.all(np.isfinite(mesh.vertices)):
+            raise ValueError(f"SimObject.from_mesh({name!r}): mesh vertices hold NaN or inf")
+        size = mesh.extents
+        if size.max() > MAX_EXTENT_M:
+            raise ValueError(
+                f"SimObject.from_mesh({name!r}): extent {np.round(size, 3).tolist()} m exceeds "
+                f"{MAX_EXTENT_M} m (apply the dataset's scale first)"
+            )
+        if size.min() <= 0:
+            raise ValueError(
+                f"SimObject.from_mesh({name!r}): the mesh is flat (extent {size.tolist()})"
+            )
+        if mesh.is_watertight:
+            props = mesh
+        elif require_watertight:
+            raise ValueError(
+                f"SimObject.from_mesh({name!r}): the mesh is not watertight, so its volume and "
+                "inertia are undefined; repair it or pass require_watertight=False"
+            )
+        else:
+            props = mesh.convex_hull
+        vol = float(abs(props.volume))
+        if not vol > 0:
+            raise ValueError(f"SimObject.from_mesh({name!r}): the mesh has zero volume")
+        if mass is None:
+            mass = density * vol
+        hulls, key = decompose_mesh(mesh, cache_dir=cache_dir, **decomposition)
+        # Inertia of the solid at uniform density, scaled to the requested mass.
+        p = props.copy()
+        if p.volume < 0:
+            p.invert()
+        c = np.asarray(com, float) if com is not None else np.asarray(p.center_mass, float)
+        inertia = np.asarray(p.moment_inertia, float) / max(p.volume, 1e-12) * float(mass)
+        if com is not None:  # parallel-axis shift from the geometric centroid to the given com
+            d = c - np.asarray(p.center_mass, float)
+            inertia = inertia + float(mass) * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
+            ev = np.linalg.eigvalsh(inertia)
+            if ev.min() <= 0:
+                inertia = np.asarray(p.moment_inertia, float) / max(p.volume, 1e-12) * float(mass)
+        return cls(
+            name=name,
+            parts=hulls,
+            mass=float(mass),
+            friction=float(friction),
+            com=c,
+            inertia=inertia,
+            mesh_hash=key,
+        )
+
+
+def _primitive_volume(p: Primitive) -> float:
+    s = p.size
+    if p.kind == "box":
+        return 8.0 * s[0] * s[1] * s[2]
+    if p.kind == "sphere":
+        return 4.0 / 3.0 * np.pi * s[0] ** 3
+    if p.kind == "cylinder":
+        return np.pi * s[0] ** 2 * 2 * s[1]
+    return np.pi * s[0] ** 2 * 2 * s[1] + 4.0 / 3.0 * np.pi * s[0] ** 3
+
+
+def _mesh_key(mesh: Any, options: dict[str, Any]) -> str:
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
+    h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
+    h.update(json.dumps({**options, "v": CACHE_VERSION}, sort_keys=True).encode())
+    return h.hexdigest()[:32]
+
+
+def decompose_mesh(
+    mesh: Any,
+    cache_dir: str | Path | None = None,
+    **options: Any,
+) -> tuple[list[np.ndarray], str]:
+    """Convex hulls of ``mesh`` by CoACD, read from / written to the disk cache.
+
+    Args:
+        mesh: ``trimesh.Trimesh`` in metres.
+        cache_dir: cache folder; None: :func:`default_cache_dir`.
+        **options: CoACD options (threshold, max_convex_hull, preprocess_resolution, resolution,
+            seed); they are part of the cache key.
+
+    Returns:
+        (hulls, key): a list of (V, 3) hull vertex arrays, and the cache key.
+    """
+    import trimesh
+
+    unknown = (
+        set(options)
+        - set(COACD_DEFAULTS)
+        - {
+            "mcts_nodes",
+            "mcts_iterations",
+            "mcts_max_depth",
+            "pca",
+            "merge",
+            "extrude",
+            "extrude_margin",
+            "apx_mode",
+            "preprocess_mode",
+            "real_metric",
+        }
+    )
+    if unknown:
+        raise ValueError(
+            f"decompose_mesh: unknown CoACD options {sorted(unknown)}; known: {sorted(COACD_DEFAULTS)}"
+        )
+    options = {**COACD_DEFAULTS, **options}
+    key = _mesh_key(mesh, options)
+    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    path = folder / f"{key}.npz"
+    if path.is_file():
+        try:
+            with np.load(path) as z:
+                n = int(z["n"])
+                hulls = [np.asarray(z[f"h{i}"], float) for i in range(n)]
+            if hulls:
+                return hulls, key
+        except Exception as e:  # a truncated file from an interrupted write: recompute
+            log.warning("decomposition cache %s unreadable (%s); recomputing", path, e)
+    import coacd
+
+    coacd.set_log_level("error")
+    parts = coacd.run_coacd(
+        coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)), **options
+    )
+    hulls = []
+    for v, f in parts:
+        v = np.asarray(v, float)
+        if len(v) >= 4:
+            hull = trimesh.Trimesh(v, np.asarray(f)).convex_hull
+            if hull.volume > 1e-12:
+                hulls.append(np.asarray(hull.vertices, float))
+    if not hulls:
+        hulls = [np.asarray(mesh.convex_hull.vertices, float)]
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = folder / f".{key}.{os.getpid()}.tmp.npz"
+    np.savez(tmp, n=len(hulls), **{f"h{i}": h for i, h in enumerate(hulls)})
+    tmp.replace(path)
+    return hulls, key
