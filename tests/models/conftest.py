@@ -1,0 +1,12 @@
+"""Fixtures for the model tests."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+
+@pytest.fixture(autouse=True)
+def _seed() -> None:
+    """Every model test starts from the same torch RNG state."""
+    torch.manual_seed(0)
