@@ -29,3 +29,42 @@ def acronym_dir() -> Path:
     if not ACRONYM_DIR.is_dir():
         pytest.skip(f"ACRONYM sample not found at {ACRONYM_DIR}")
     return ACRONYM_DIR
+
+
+SMALL_LAYOUT = {
+    "sa_npoints": [32, 8],
+    "sa_radii": [0.02, 0.04],
+    "sa_nsamples": [16, 16],
+    "sa_mlps": [[16, 16], [16, 32], [32, 32]],
+    "fc_dims": [64, 64],
+}
+
+
+def save_untrained_checkpoint(path: Path, input_mode: str) -> Path:
+    """Write a narrow, untrained model of ``input_mode`` as a Lightning checkpoint."""
+    import lightning as L
+    import torch
+
+    from cgs.models import GraspCVAEModule, GraspEvaluatorModule
+
+    if input_mode == "evaluator":
+        model: L.LightningModule = GraspEvaluatorModule(**SMALL_LAYOUT)
+    else:
+        model = GraspCVAEModule(
+            input_mode=input_mode, in_features=1 if input_mode == "vcgs" else 0, **SMALL_LAYOUT
+        )
+    ckpt = {
+        "state_dict": model.state_dict(),
+        "hyper_parameters": dict(model.hparams),
+        "pytorch-lightning_version": L.__version__,
+    }
+    torch.save(ckpt, path)
+    return path
+
+
+@pytest.fixture(scope="session")
+def untrained_checkpoints(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Narrow untrained checkpoints of every model kind (wiring tests, not quality)."""
+    root = tmp_path_factory.mktemp("ckpt")
+    modes = ("vcgs", "graspnet", "tai", "evaluator")
+    return {m: save_untrained_checkpoint(root / f"{m}.ckpt", m) for m in modes}

@@ -75,7 +75,12 @@ def test_group_option_composes_and_instantiates(
 ) -> None:
     if group in GLOBAL_GROUPS:
         host = {"preset": "generate"}.get(group, "train")
-        cfg = _compose(host, [f"+{group}={option}", f"data.path={tiny_store}"] if host == "train" else [f"+{group}={option}"])
+        cfg = _compose(
+            host,
+            [f"+{group}={option}", f"data.path={tiny_store}"]
+            if host == "train"
+            else [f"+{group}={option}"],
+        )
         assert isinstance(cfg, DictConfig)
         return
     host = HOST.get(group, "train")

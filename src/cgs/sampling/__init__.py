@@ -7,5 +7,6 @@ ranks by that score, keeps the top-k and sends them to the shake test.
 
 from cgs.sampling.antipodal import AntipodalSampler
 from cgs.sampling.base import Sampler, SampleResult
+from cgs.sampling.model import ModelSampler
 
-__all__ = ["AntipodalSampler", "SampleResult", "Sampler"]
+__all__ = ["AntipodalSampler", "ModelSampler", "SampleResult", "Sampler"]
