@@ -71,7 +71,7 @@ def test_primary_configs_compose(primary: str) -> None:
     [(g, o) for g, opts in GROUPS.items() for o in opts if not o.endswith("_schema")],
 )
 def test_group_option_composes_and_instantiates(
-    group: str, option: str, tmp_path: Path, tiny_store: Path
+    group: str, option: str, tmp_path: Path, tiny_store: Path, untrained_checkpoints
 ) -> None:
     if group in GLOBAL_GROUPS:
         host = {"preset": "generate"}.get(group, "train")
@@ -87,6 +87,11 @@ def test_group_option_composes_and_instantiates(
     overrides = [f"{group}={option}"]
     if host == "train":
         overrides.append(f"data.path={tiny_store}")
+    if group == "sampler" and option == "model":
+        overrides += [
+            f"sampler.checkpoint={untrained_checkpoints['vcgs']}",
+            f"sampler.evaluator={untrained_checkpoints['evaluator']}",
+        ]
     cfg = _resolve_runtime(_compose(host, overrides), tmp_path)
     node = cfg[group]
     if "_target_" in node:
