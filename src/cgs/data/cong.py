@@ -1,0 +1,98 @@
+"""CONG target areas on one rendered view, and the positive grasps on each.
+
+Per view (paper, section IV): ``K`` query points by farthest point sampling of the cloud; each
+gets a radius ``r ~ U[0, R]`` (``R`` the object's bounding-box diagonal, or half of it); its
+target area is the cloud points within ``r`` of it (the query point itself always belongs); the
+area's grasps are the positives whose center grasp point is within ``d`` of some area point
+(:func:`cgs.geometry.on_target`). Areas with no grasp are dropped when asked.
+
+:func:`target_areas` computes the same sets as calling :func:`cgs.geometry.ball_neighbourhood`
+and :func:`cgs.geometry.on_target` per area, but pairs every grasp with its cloud neighbours
+within ``d`` once per view, so all ``K`` areas cost one KD-tree query.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from cgs.geometry import farthest_point_sampling
+
+__all__ = ["ViewAreas", "target_areas"]
+
+
+@dataclass
+class ViewAreas:
+    """The target areas of one view.
+
+    Attributes:
+        query: (A,) int64 index of each area's query point in the cloud.
+        radius: (A,) float32 area radii, metres.
+        mask: (A, N) bool area membership of the cloud points.
+        grasps: list of A sorted int64 arrays, indices into the grasp centres given.
+        dropped: number of areas dropped for having no grasp.
+    """
+
+    query: np.ndarray
+    radius: np.ndarray
+    mask: np.ndarray
+    grasps: list[np.ndarray]
+    dropped: int
+
+
+def target_areas(
+    points: np.ndarray,
+    grasp_centres: np.ndarray,
+    num_queries: int,
+    radius_max: float,
+    d: float,
+    rng: np.random.Generator,
+    drop_empty: bool = True,
+) -> ViewAreas:
+    """CONG target areas of one cloud.
+
+    Args:
+        points: (N, 3) cloud, some frame F.
+        grasp_centres: (G, 3) center grasp points of the positive grasps, frame F.
+        num_queries: K, capped at N.
+        radius_max: R of ``r ~ U[0, R]``, metres.
+        d: on-target distance, metres (inclusive).
+        rng: random generator (FPS start point, radii).
+        drop_empty: drop areas with no grasp.
+
+    Returns:
+        The areas, in FPS order.
+    """
+    pts = np.asarray(points, np.float64)
+    n = len(pts)
+    k = min(num_queries, n)
+    start = int(rng.integers(n))
+    query = np.asarray(farthest_point_sampling(pts, k, start_idx=start), np.int64)
+    radius = rng.uniform(0.0, radius_max, k).astype(np.float32)
+    dq = np.linalg.norm(pts[None, :, :] - pts[query][:, None, :], axis=-1)  # (K, N)
+    # Compare in float32 radii promoted back to float64, so the stored radius reproduces the mask.
+    mask = dq <= radius.astype(np.float64)[:, None]
+    centres = np.asarray(grasp_centres, np.float64).reshape(-1, 3)
+    lists: list[np.ndarray] = []
+    if len(centres):
+        nbrs = cKDTree(pts).query_ball_point(centres, r=d * (1 + 1e-9) + 1e-12)
+        g_idx = np.repeat(np.arange(len(centres)), [len(x) for x in nbrs])
+        p_idx = (
+            np.concatenate([np.asarray(x, np.int64) for x in nbrs])
+            if len(g_idx)
+            else np.zeros(0, np.int64)
+        )
+        for a in range(k):
+            lists.append(np.unique(g_idx[mask[a, p_idx]]))
+    else:
+        lists = [np.zeros(0, np.int64) for _ in range(k)]
+    keep = np.array([len(x) > 0 for x in lists]) if drop_empty else np.ones(k, bool)
+    return ViewAreas(
+        query=query[keep],
+        radius=radius[keep],
+        mask=mask[keep],
+        grasps=[x.astype(np.int64) for x, kk in zip(lists, keep, strict=True) if kk],
+        dropped=int((~keep).sum()),
+    )

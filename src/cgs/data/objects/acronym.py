@@ -1,0 +1,176 @@
+"""ACRONYM: one HDF5 file per object (grasps + FleX labels) and the ShapeNetSem meshes.
+
+Keys read (see REFERENCE.md section 4): ``grasps/transforms`` (G, 4, 4) grasp poses in the mesh
+frame, ``grasps/qualities/flex/object_in_gripper`` (G,) 0/1, ``object/file`` (mesh path relative
+to the dataset root), ``object/scale``, and when present ``object/mass``, ``object/density``,
+``object/friction``, ``gripper/type`` (must be "panda"). The mesh is scaled by ``object/scale``
+and kept in its own frame, so the imported grasps need no change.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+import trimesh
+
+from cgs.data.objects.base import ObjectAsset, ObjectLoadError, ObjectSet, check_mesh
+
+__all__ = ["AcronymObjectSet", "read_acronym_h5", "write_acronym_h5"]
+
+
+def _scalar(f: h5py.File, key: str, default: Any = None) -> Any:
+    if key not in f:
+        return default
+    v = f[key][()]
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.ndarray) and v.shape == (1,):
+        v = v[0]
+    return v.decode() if isinstance(v, bytes) else v
+
+
+def read_acronym_h5(path: str | Path) -> dict[str, Any]:
+    """Read one ACRONYM grasp file.
+
+    Returns:
+        ``{"grasps": (G, 4, 4) float64, "labels": (G,) bool, "mesh_file": str, "scale": float,
+        "mass", "density", "friction": float or None, "gripper": str}``.
+
+    Raises:
+        ObjectLoadError: when a required key is missing or has the wrong shape.
+    """
+    p = Path(path)
+    name = p.stem
+    try:
+        f = h5py.File(p, "r")
+    except OSError as e:
+        raise ObjectLoadError(name, f"cannot open ACRONYM file {p}: {e}") from None
+    with f:
+        for key in (
+            "grasps/transforms",
+            "grasps/qualities/flex/object_in_gripper",
+            "object/file",
+            "object/scale",
+        ):
+            if key not in f:
+                raise ObjectLoadError(name, f"ACRONYM file {p} has no {key!r}")
+        grasps = np.asarray(f["grasps/transforms"][()], dtype=np.float64)
+        labels = np.asarray(f["grasps/qualities/flex/object_in_gripper"][()])
+        if grasps.ndim != 3 or grasps.shape[1:] != (4, 4):
+            raise ObjectLoadError(
+                name, f"grasps/transforms: expected (G, 4, 4), got {grasps.shape}"
+            )
+        if labels.shape != (len(grasps),):
+            raise ObjectLoadError(
+                name, f"object_in_gripper: expected ({len(grasps)},) labels, got {labels.shape}"
+            )
+        gripper = str(_scalar(f, "gripper/type", "panda"))
+        out = {
+            "grasps": grasps,
+            "labels": labels.astype(bool),
+            "mesh_file": str(_scalar(f, "object/file")),
+            "scale": float(_scalar(f, "object/scale")),
+            "mass": _scalar(f, "object/mass"),
+            "density": _scalar(f, "object/density"),
+            "friction": _scalar(f, "object/friction"),
+            "gripper": gripper,
+        }
+    if gripper != "panda":
+        raise ObjectLoadError(name, f"gripper/type: expected 'panda', got {gripper!r}")
+    if not np.all(np.isfinite(grasps)):
+        raise ObjectLoadError(name, "grasps/transforms holds NaN/inf")
+    return out
+
+
+def write_acronym_h5(
+    path: str | Path,
+    grasps: np.ndarray,
+    labels: np.ndarray,
+    mesh_file: str,
+    scale: float = 1.0,
+    mass: float = 0.1,
+) -> Path:
+    """Write a file in the ACRONYM layout (tests and conversions use it)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    with h5py.File(p, "w") as f:
+        f["grasps/transforms"] = np.asarray(grasps, np.float64)
+        f["grasps/qualities/flex/object_in_gripper"] = np.asarray(labels, np.int64)
+        f["object/file"] = mesh_file
+        f["object/scale"] = float(scale)
+        f["object/mass"] = float(mass)
+        f["object/density"] = 150.0
+        f["object/friction"] = 1.0
+        f["gripper/type"] = "panda"
+    return p
+
+
+class AcronymObjectSet(ObjectSet):
+    """ACRONYM objects with their imported grasps and FleX labels.
+
+    Args:
+        root: dataset root (holds ``grasps/`` and ``meshes/``).
+        grasps_glob: glob of grasp files under ``root``.
+        max_objects: first this many files only (0: all).
+        mesh_root: folder ``object/file`` is relative to (default ``root``).
+    """
+
+    kind = "acronym"
+
+    def __init__(
+        self,
+        root: str | Path,
+        grasps_glob: str = "grasps/*.h5",
+        max_objects: int = 0,
+        mesh_root: str | Path = "",
+    ) -> None:
+        self.root = Path(root)
+        if not self.root.is_dir():
+            raise FileNotFoundError(
+                f"objects.root: expected an ACRONYM folder, got {self.root} (no such folder)"
+            )
+        self.mesh_root = Path(mesh_root) if mesh_root else self.root
+        files = sorted(self.root.glob(grasps_glob))
+        if max_objects:
+            files = files[:max_objects]
+        if not files:
+            raise FileNotFoundError(
+                f"objects: no ACRONYM grasp files match {self.root / grasps_glob}"
+            )
+        self.files = files
+
+    def names(self) -> list[str]:
+        return [f.stem for f in self.files]
+
+    def load(self, index: int) -> ObjectAsset:
+        path = self.files[index]
+        name = path.stem
+        d = read_acronym_h5(path)
+        mesh_path = self.mesh_root / d["mesh_file"]
+        if not mesh_path.is_file():
+            raise ObjectLoadError(
+                name, f"mesh {mesh_path} (object/file of {path.name}) does not exist"
+            )
+        try:
+            raw = trimesh.load(mesh_path, force="mesh", process=True)
+        except Exception as e:  # trimesh raises many kinds on broken files
+            raise ObjectLoadError(
+                name, f"cannot load mesh {mesh_path}: {type(e).__name__}: {e}"
+            ) from None
+        raw = check_mesh(raw, name, min_extent=0.0, max_extent=float("inf"))
+        raw.apply_scale(d["scale"])
+        mesh = check_mesh(raw, name)
+        return ObjectAsset(
+            name=name,
+            source="acronym",
+            mesh=mesh,
+            grasps=d["grasps"],
+            labels=d["labels"],
+            density=float(d["density"]) if d["density"] is not None else 150.0,
+            friction=float(d["friction"]) if d["friction"] is not None else 1.0,
+            mass=float(d["mass"]) if d["mass"] is not None else None,
+            meta={"file": str(path), "mesh": str(mesh_path), "scale": d["scale"]},
+        )
