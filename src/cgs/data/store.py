@@ -376,7 +376,7 @@ class CongStore:
             rows = _rows(s.name, self.counts)
             self._a[s.name] = arr[:rows] if in_memory else arr
         # Per-object index arrays are tiny (O entries): keep them.
-        self.object_names = np.asarray(root["objects/name"][: self.counts["objects"]]).astype(str)
+        self.object_names = [str(x) for x in root["objects/name"][: self.counts["objects"]]]
         self.object_split = np.asarray(root["objects/split"][: self.counts["objects"]])
         self.grasp_offsets = np.asarray(root["objects/grasp_offsets"][: self.counts["objects"] + 1])
         self.view_offsets = np.asarray(root["objects/view_offsets"][: self.counts["objects"] + 1])

@@ -1,0 +1,456 @@
+"""The generation pipeline: objects -> grasps -> labels -> clouds -> CONG -> shards -> Zarr.
+
+:func:`generate` is what ``python -m cgs.generate`` runs. It is resumable at any point:
+
+1. Every object is processed by one worker into a shard (:mod:`cgs.data.record`), written
+   atomically with a checksum; objects that cannot be used get a skip file with the reason.
+   Existing valid shards are kept; missing, foreign or corrupt ones are (re)generated.
+2. Shards are merged into the Zarr store in object order, each merge committed atomically
+   (:class:`cgs.data.store.CongStoreWriter`); merged shards are deleted unless ``keep_shards``.
+
+Kill it at any moment and run it again: finished shards and committed objects are kept, partial
+writes are discarded, and the result is identical to an uninterrupted run, because every object
+draws its randomness from ``SeedSequence([seed, object_index])`` alone.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import logging
+import multiprocessing as mp
+import time
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from cgs.data.cong import target_areas
+from cgs.data.config import GenerateConfig
+from cgs.data.grasps import (
+    OUTCOME_COLLISION,
+    SOURCE_CANDIDATE,
+    SOURCE_IMPORTED,
+    SOURCE_PERTURBED,
+    LabelledGrasps,
+    gripper_collides,
+    label_grasps,
+    perturb_grasps,
+    sample_antipodal_grasps,
+)
+from cgs.data.objects import ObjectAsset, ObjectLoadError, ObjectSet, make_object_set
+from cgs.data.record import ObjectRecord, ShardError, read_shard, shard_paths, write_json_atomic, write_shard
+from cgs.data.render import render_views
+from cgs.data.split import assign_splits
+from cgs.data.store import CongStoreWriter
+from cgs.geometry import center_points
+
+__all__ = ["STAGES", "config_hash", "generate", "process_object", "sim_config_from"]
+
+log = logging.getLogger(__name__)
+
+STAGES = ("load", "sample", "label", "render", "cong", "write")
+"""Timed stages, reported per object and in the summary."""
+
+GRIPPER = "panda"
+
+
+def config_hash(cfg: GenerateConfig) -> str:
+    """Hash of everything that changes the generated data (not paths, workers or progress)."""
+    d = dataclasses.asdict(cfg)
+    for k in ("out", "workers", "overwrite", "keep_shards", "progress", "stats"):
+        d.pop(k, None)
+    if cfg.label.method != "sim":
+        d.pop("sim", None)
+    d["label"].pop("workers", None)
+    return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def sim_config_from(node: Any) -> Any:
+    """A :class:`cgs.sim.SimConfig` from a ``conf/sim`` mapping (or one already built)."""
+    from cgs.sim import SimConfig, load_sim_config
+
+    if isinstance(node, SimConfig):
+        return node
+    if node is None:
+        return load_sim_config("paper")
+    d = {str(k): v for k, v in dict(node).items() if not str(k).startswith("_")}
+    return SimConfig(**d)
+
+
+def _label_all(
+    asset: ObjectAsset, cfg: GenerateConfig, sim_cfg: Any, rng: np.random.Generator, surface: np.ndarray, index: int, timings: dict[str, float], cache_dir: Path
+) -> LabelledGrasps:
+    t = time.perf_counter()
+    if asset.grasps is not None and asset.labels is not None:
+        imported = LabelledGrasps(
+            asset.grasps.astype(np.float32),
+            asset.labels.astype(bool),
+            np.full(len(asset.grasps), -1, np.int8),
+            np.full(len(asset.grasps), SOURCE_IMPORTED, np.int8),
+        )
+        parts = [imported]
+        timings["sample"] += time.perf_counter() - t
+        pos = asset.grasps[asset.labels]
+        # Hard negatives for imported sets: perturbed positives that collide are sure negatives;
+        # the others have no label without simulating, so they are not kept.
+        pert = perturb_grasps(pos, cfg.grasps.hard_negatives, cfg.grasps, rng)
+        col = gripper_collides(pert, surface, GRIPPER) if len(pert) else np.zeros(0, bool)
+        pert = pert[col]
+        parts.append(
+            LabelledGrasps(
+                pert.astype(np.float32),
+                np.zeros(len(pert), bool),
+                np.full(len(pert), OUTCOME_COLLISION, np.int8),
+                np.full(len(pert), SOURCE_PERTURBED, np.int8),
+            )
+        )
+        timings["sample"] += time.perf_counter() - t
+        return LabelledGrasps.concat(parts)
+    cand = sample_antipodal_grasps(asset.mesh, cfg.grasps, rng, GRIPPER, surface)
+    timings["sample"] += time.perf_counter() - t
+    t = time.perf_counter()
+    seed = cfg.label.seed + index
+    ok, outcome = label_grasps(asset, cand, cfg.label, sim_cfg, seed, GRIPPER, cache_dir)
+    timings["label"] += time.perf_counter() - t
+    parts = [LabelledGrasps(cand.astype(np.float32), ok, outcome, np.full(len(cand), SOURCE_CANDIDATE, np.int8))]
+    if cfg.grasps.hard_negatives and ok.any():
+        t = time.perf_counter()
+        pert = perturb_grasps(cand[ok], cfg.grasps.hard_negatives, cfg.grasps, rng)
+        col = gripper_collides(pert, surface, GRIPPER)
+        timings["sample"] += time.perf_counter() - t
+        t = time.perf_counter()
+        free_ok, free_out = label_grasps(asset, pert[~col], cfg.label, sim_cfg, seed + 1_000_003, GRIPPER, cache_dir)
+        timings["label"] += time.perf_counter() - t
+        p_ok = np.zeros(len(pert), bool)
+        p_out = np.full(len(pert), OUTCOME_COLLISION, np.int8)
+        p_ok[~col], p_out[~col] = free_ok, free_out
+        parts.append(LabelledGrasps(pert.astype(np.float32), p_ok, p_out, np.full(len(pert), SOURCE_PERTURBED, np.int8)))
+    return LabelledGrasps.concat(parts)
+
+
+def process_object(
+    objects: ObjectSet, index: int, cfg: GenerateConfig, sim_cfg: Any, cache_dir: Path
+) -> ObjectRecord:
+    """Generate everything for object ``index`` (deterministic given the config and index).
+
+    Raises:
+        ObjectLoadError: the object is unusable (reason in the message), or has no positive grasp.
+    """
+    timings = dict.fromkeys(STAGES, 0.0)
+    t = time.perf_counter()
+    name = objects.names()[index]
+    try:
+        asset = objects.load(index)
+    except ObjectLoadError:
+        raise
+    except Exception as e:  # any loader failure is a skip with its reason, never a crash
+        raise ObjectLoadError(name, f"{type(e).__name__}: {e}") from None
+    timings["load"] = time.perf_counter() - t
+    rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, index]))
+    surface = np.asarray(asset.mesh.sample(cfg.grasps.collision_points, seed=int(rng.integers(2**31))))
+    grasps = _label_all(asset, cfg, sim_cfg, rng, surface, index, timings, cache_dir)
+    positives = np.flatnonzero(grasps.success)
+    if len(positives) == 0:
+        raise ObjectLoadError(name, f"no positive grasp among {len(grasps)} (nothing to learn from)")
+    t = time.perf_counter()
+    points, T, hits = render_views(asset.mesh, cfg.render, rng)
+    timings["render"] = time.perf_counter() - t
+    t = time.perf_counter()
+    diag = asset.bbox_diagonal
+    rmax = diag if cfg.cong.radius_ref == "diagonal" else diag / 2
+    centres_obj = np.asarray(center_points(grasps.poses[positives].astype(np.float64), GRIPPER))
+    ex_view, ex_query, ex_radius, ex_mask, ex_lists = [], [], [], [], []
+    dropped = 0
+    for v in range(len(points)):
+        centres_cam = centres_obj @ T[v, :3, :3].T.astype(np.float64) + T[v, :3, 3]
+        va = target_areas(points[v], centres_cam, cfg.cong.num_queries, rmax, cfg.cong.d, rng, cfg.cong.drop_empty)
+        dropped += va.dropped
+        ex_view.append(np.full(len(va.query), v, np.int32))
+        ex_query.append(va.query.astype(np.int32))
+        ex_radius.append(va.radius)
+        ex_mask.append(np.packbits(va.mask, axis=1, bitorder="little"))
+        ex_lists += [positives[g] for g in va.grasps]
+    counts = np.array([len(x) for x in ex_lists], np.int64)
+    nb = cfg.render.num_points // 8
+    rec = ObjectRecord(
+        index=index,
+        name=asset.name,
+        source=asset.source,
+        bbox_diagonal=diag,
+        grasp_pose=grasps.poses,
+        grasp_success=grasps.success,
+        grasp_outcome=grasps.outcome,
+        grasp_source=grasps.source,
+        view_points=points,
+        view_T_cam_obj=T,
+        view_hits=hits,
+        ex_view=np.concatenate(ex_view) if ex_view else np.zeros(0, np.int32),
+        ex_query=np.concatenate(ex_query) if ex_query else np.zeros(0, np.int32),
+        ex_radius=np.concatenate(ex_radius).astype(np.float32) if ex_radius else np.zeros(0, np.float32),
+        ex_mask=np.concatenate(ex_mask) if ex_mask else np.zeros((0, nb), np.uint8),
+        ex_grasp_offsets=np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
+        ex_grasps=np.concatenate(ex_lists).astype(np.int32) if ex_lists else np.zeros(0, np.int32),
+    )
+    timings["cong"] = time.perf_counter() - t
+    rec.stats = {
+        "timings": timings,
+        "grasps": len(grasps),
+        "positives": int(grasps.success.sum()),
+        "candidates": int((grasps.source == SOURCE_CANDIDATE).sum()),
+        "hard_negatives": int(((grasps.source == SOURCE_PERTURBED) & ~grasps.success).sum()),
+        "views": len(points),
+        "areas": rec.num_examples,
+        "dropped_areas": dropped,
+        "grasps_per_area": counts.tolist(),
+    }
+    rec.validate(cfg.render.num_points)
+    return rec
+
+
+# ----------------------------------------------------------------------------- workers
+
+_W: dict[str, Any] = {}
+
+
+def _worker_init(cfg: GenerateConfig, sim_node: Any, cache_dir: Path) -> None:
+    import torch
+
+    torch.set_num_threads(1)
+    _W["cfg"], _W["objects"] = cfg, make_object_set(cfg.objects)
+    _W["sim"] = sim_config_from(sim_node) if cfg.label.method == "sim" else None
+    _W["cache"] = cache_dir
+
+
+def _worker_run(index: int, shard_dir: str, chash: str) -> dict[str, Any]:
+    """Process one object and write its shard or skip file; returns a small status."""
+    cfg: GenerateConfig = _W["cfg"]
+    try:
+        rec = process_object(_W["objects"], index, cfg, _W["sim"], _W["cache"])
+    except ObjectLoadError as e:
+        _, _, skip = shard_paths(Path(shard_dir), index)
+        write_json_atomic(skip, {"index": index, "name": e.name, "reason": e.reason, "config_hash": chash})
+        return {"index": index, "skipped": e.reason, "name": e.name}
+    write_shard(Path(shard_dir), rec, chash)
+    return {"index": index, "name": rec.name, "stats": rec.stats}
+
+
+def _shard_state(shard_dir: Path, index: int, chash: str, num_points: int) -> str:
+    """"done", "skipped" or "todo" (a corrupt or foreign shard is removed and is "todo")."""
+    data, manifest, skip = shard_paths(shard_dir, index)
+    if skip.is_file():
+        try:
+            if json.loads(skip.read_text()).get("config_hash") == chash:
+                return "skipped"
+        except ValueError:
+            pass
+        skip.unlink(missing_ok=True)
+    if not manifest.is_file() and not data.is_file():
+        return "todo"
+    try:
+        read_shard(shard_dir, index, chash, num_points)
+        return "done"
+    except ShardError as e:
+        log.warning("regenerating: %s", e)
+        data.unlink(missing_ok=True)
+        manifest.unlink(missing_ok=True)
+        return "corrupt"
+
+
+def generate(
+    cfg: GenerateConfig,
+    code_version: str = "",
+    command: str = "",
+    on_shard: Callable[[int], None] | None = None,
+    on_merge: Callable[[int], None] | None = None,
+) -> dict[str, Any]:
+    """Generate (or finish) the CONG store ``cfg.out``.
+
+    Args:
+        cfg: the validated generation config.
+        code_version: recorded in the store (e.g. package version and git commit).
+        command: the command line, recorded in the store.
+        on_shard: called with the object index after each shard is written (tests use it to
+            interrupt a run).
+        on_merge: called with the object index after each object is merged.
+
+    Returns:
+        The summary (also stored as the root attribute ``summary`` and in ``stats.json``).
+    """
+    t_start = time.perf_counter()
+    out = Path(cfg.out)
+    objects = make_object_set(cfg.objects)
+    names = objects.names()
+    splits = assign_splits(names, cfg.split)
+    chash = config_hash(cfg)
+    attrs = {
+        "config": dataclasses.asdict(cfg),
+        "config_hash": chash,
+        "code_version": code_version,
+        "command": command,
+        "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "label_method": cfg.label.method,
+        "gripper": GRIPPER,
+        "frames": "points and grasps in the camera frame of each view (OpenCV: +z forward); grasps/pose in the object frame",
+        "object_set": {"kind": cfg.objects.kind, "count": len(names)},
+    }
+    writer = CongStoreWriter(out, cfg.render.num_points, cfg.store, attrs, overwrite=cfg.overwrite)
+    shard_dir = out / "shards"
+    shard_dir.mkdir(exist_ok=True)
+    cache_dir = out / "cache"
+    first = writer.next_object
+    if not cfg.keep_shards:  # merged before a crash, not yet deleted
+        for i in range(first):
+            for p in shard_paths(shard_dir, i)[:2]:
+                p.unlink(missing_ok=True)
+    states = {i: _shard_state(shard_dir, i, chash, cfg.render.num_points) for i in range(first, len(names))}
+    todo = [i for i, s in states.items() if s in ("todo", "corrupt")]
+    corrupt = sum(s == "corrupt" for s in states.values())
+    log.info("%d objects: %d merged, %d shards ready, %d to generate (%d corrupt)", len(names), first, len(states) - len(todo), len(todo), corrupt)
+
+    t_gen = time.perf_counter()
+    if todo:
+        bar = tqdm(total=len(todo), desc="objects", unit="obj", disable=not cfg.progress)
+        if cfg.workers == 1 or len(todo) == 1:
+            _worker_init(cfg, cfg.sim, cache_dir)
+            for i in todo:
+                status = _worker_run(i, str(shard_dir), chash)
+                bar.update(1)
+                _report(status)
+                if on_shard:
+                    on_shard(i)
+        else:
+            ctx = mp.get_context("spawn")
+            with ProcessPoolExecutor(min(cfg.workers, len(todo)), mp_context=ctx, initializer=_worker_init, initargs=(cfg, cfg.sim, cache_dir)) as ex:
+                pending: set[Future[dict[str, Any]]] = {ex.submit(_worker_run, i, str(shard_dir), chash) for i in todo}
+                try:
+                    while pending:
+                        done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                        for f in done:
+                            status = f.result()
+                            bar.update(1)
+                            _report(status)
+                            if on_shard:
+                                on_shard(status["index"])
+                except BaseException:
+                    for f in pending:
+                        f.cancel()
+                    raise
+        bar.close()
+    gen_seconds = time.perf_counter() - t_gen
+
+    # Merge in object order.
+    t_merge = time.perf_counter()
+    skipped: list[dict[str, Any]] = []
+    for i in tqdm(range(first, len(names)), desc="merge", unit="obj", disable=not cfg.progress or first >= len(names)):
+        data, manifest, skip = shard_paths(shard_dir, i)
+        if skip.is_file():
+            skipped.append(json.loads(skip.read_text()))
+            writer.skip_to(i + 1)
+            continue
+        rec = read_shard(shard_dir, i, chash, cfg.render.num_points)
+        writer.append(rec, splits[rec.name])
+        if not cfg.keep_shards:
+            data.unlink(missing_ok=True)
+            manifest.unlink(missing_ok=True)
+        _append_stats(out, {"index": i, "name": rec.name, **{k: v for k, v in rec.stats.items() if k != "grasps_per_area"}})
+        if on_merge:
+            on_merge(i)
+    merge_seconds = time.perf_counter() - t_merge
+    # Skips recorded in earlier runs, for the summary.
+    for i in range(first):
+        skip = shard_paths(shard_dir, i)[2]
+        if skip.is_file():
+            skipped.append(json.loads(skip.read_text()))
+    skipped.sort(key=lambda d: int(d.get("index", 0)))
+    all_stats = _read_stats(out)
+    gpa = _grasps_per_area(writer)
+    summary = _summary(cfg, names, writer.counts, all_stats, gpa, skipped, corrupt, len(todo), gen_seconds, merge_seconds, time.perf_counter() - t_start)
+    writer.finish({"summary": summary})
+    if cfg.stats:
+        from cgs.data.stats import write_stats
+
+        write_stats(out, summary, gpa)
+    return summary
+
+
+def _append_stats(out: Path, row: dict[str, Any]) -> None:
+    with (out / "object_stats.jsonl").open("a") as f:
+        f.write(json.dumps(row, default=str) + "\n")
+
+
+def _read_stats(out: Path) -> list[dict[str, Any]]:
+    """Per-object stats, one per object index (a line repeated by a resumed merge counts once)."""
+    p = out / "object_stats.jsonl"
+    rows: dict[int, dict[str, Any]] = {}
+    if p.is_file():
+        for line in p.read_text().splitlines():
+            try:
+                d = json.loads(line)
+            except ValueError:  # a line cut by a kill
+                continue
+            rows[int(d["index"])] = d
+    return [rows[k] for k in sorted(rows)]
+
+
+def _grasps_per_area(writer: CongStoreWriter, block: int = 1 << 20) -> np.ndarray:
+    """Positive grasps of every stored example, read from the offsets in blocks."""
+    arr = writer.root["examples/grasp_offsets"]
+    n = writer.counts["examples"]
+    out = []
+    for s in range(0, n, block):
+        off = np.asarray(arr[s : min(s + block, n) + 1])
+        out.append(np.diff(off))
+    return np.concatenate(out) if out else np.zeros(0, np.int64)
+
+
+def _report(status: dict[str, Any]) -> None:
+    if "skipped" in status:
+        log.warning("skipped object %d (%s): %s", status["index"], status["name"], status["skipped"])
+
+
+def _summary(
+    cfg: GenerateConfig,
+    names: list[str],
+    counts: dict[str, int],
+    stats: list[dict[str, Any]],
+    gpa: np.ndarray,
+    skipped: list[dict[str, Any]],
+    corrupt: int,
+    generated: int,
+    gen_seconds: float,
+    merge_seconds: float,
+    total_seconds: float,
+) -> dict[str, Any]:
+    stage = dict.fromkeys(STAGES, 0.0)
+    for s in stats:
+        for k, v in s.get("timings", {}).items():
+            stage[k] = stage.get(k, 0.0) + float(v)
+    stage["write"] += merge_seconds
+    return {
+        "out": str(cfg.out),
+        "objects_total": len(names),
+        "objects_stored": counts["objects"],
+        "objects_skipped": len(skipped),
+        "skipped": [{"index": s.get("index"), "name": s.get("name"), "reason": s.get("reason")} for s in skipped],
+        "shards_generated_this_run": generated,
+        "corrupt_shards_regenerated": corrupt,
+        "views": counts["views"],
+        "examples": counts["examples"],
+        "grasps": counts["grasps"],
+        "positive_grasps": int(sum(s.get("positives", 0) for s in stats)),
+        "dropped_empty_areas": int(sum(s.get("dropped_areas", 0) for s in stats)),
+        "grasps_per_area_mean": float(gpa.mean()) if len(gpa) else 0.0,
+        "grasps_per_area_median": float(np.median(gpa)) if len(gpa) else 0.0,
+        "stage_seconds_cpu": stage,
+        "generation_seconds_wall": gen_seconds,
+        "merge_seconds_wall": merge_seconds,
+        "total_seconds_wall": total_seconds,
+        "objects_per_minute_wall": 60.0 * generated / gen_seconds if gen_seconds > 0 and generated else 0.0,
+        "label_method": cfg.label.method,
+        "workers": cfg.workers,
+    }
