@@ -40,6 +40,8 @@ def check_last_dims(t: torch.Tensor, dims: tuple[int, ...], name: str, desc: str
 
 def check_finite(t: torch.Tensor, name: str) -> None:
     """Raise ``ValueError`` if ``t`` holds NaN or inf."""
-    if not bool(torch.isfinite(t).all()):
+    # One reduction instead of an elementwise mask: NaN and inf propagate through a sum (an
+    # overflow to inf would be reported too, which is fine for coordinates in metres).
+    if t.numel() and not bool(torch.isfinite(t.detach().sum())):
         bad = int((~torch.isfinite(t)).sum())
         raise ValueError(f"{name}: expected finite values, got {bad} NaN/inf entries")

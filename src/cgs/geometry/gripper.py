@@ -214,7 +214,7 @@ def _transform_points(poses: Array, local: np.ndarray, name: str) -> Array:
     check_last_dims(t, (4, 4), name, "(..., 4, 4) grasp poses")
     check_finite(t, name)
     pts = torch.as_tensor(local, dtype=t.dtype, device=t.device)  # (P, 3)
-    out = torch.einsum("...ij,pj->...pi", t[..., :3, :3], pts) + t[..., None, :3, 3]
+    out = (t[..., :3, :3] @ pts.T).transpose(-1, -2) + t[..., None, :3, 3]
     return like_input(out, poses)
 
 

@@ -41,15 +41,15 @@ def farthest_point_sampling(points: Array, k: int, start_idx: int = 0) -> Array:
         raise ValueError(f"k: expected 1 <= k <= N = {n}, got {k}")
     if not 0 <= start_idx < n:
         raise ValueError(f"start_idx: expected 0 <= start_idx < {n}, got {start_idx}")
-    p = p.detach()
+    # Coordinates-first layout: each step is one gather and one contiguous reduction.
+    pt = p.detach().transpose(1, 2).contiguous()  # (B, 3, N)
     idx = torch.empty(b, k, dtype=torch.long, device=p.device)
     dist = torch.full((b, n), float("inf"), dtype=p.dtype, device=p.device)
     cur = torch.full((b,), start_idx, dtype=torch.long, device=p.device)
-    rows = torch.arange(b, device=p.device)
     for i in range(k):
         idx[:, i] = cur
-        d = ((p - p[rows, cur][:, None]) ** 2).sum(-1)
-        dist = torch.minimum(dist, d)
+        picked = torch.gather(pt, 2, cur.view(b, 1, 1).expand(b, 3, 1))  # (B, 3, 1)
+        torch.minimum(dist, (pt - picked).square_().sum(1), out=dist)
         cur = dist.argmax(dim=1)
     out = idx[0] if squeeze else idx
     return like_input(out, points)
