@@ -398,6 +398,11 @@ class GenerateConfig:
         cong: target areas.
         split: object-level split.
         store: Zarr layout.
+        num_jobs: split the objects over this many independent jobs (a cluster array);
+            job ``j`` generates the shards of objects ``i % num_jobs == j``.
+        job_index: this job's ``j`` in ``[0, num_jobs)``.
+        merge: merge the shards into the store at the end; array jobs set it false and one
+            last plain run merges (and generates whatever is still missing).
     """
 
     out: str = "data/cong"
@@ -415,11 +420,16 @@ class GenerateConfig:
     cong: CongConfig = field(default_factory=CongConfig)
     split: SplitConfig = field(default_factory=SplitConfig)
     store: StoreConfig = field(default_factory=StoreConfig)
+    num_jobs: int = 1
+    job_index: int = 0
+    merge: bool = True
 
     def __post_init__(self) -> None:
         if not self.out:
             raise ValueError("out: expected a store path, got an empty string")
-        _positive("generate", workers=self.workers)
+        _positive("generate", workers=self.workers, num_jobs=self.num_jobs)
+        if not 0 <= self.job_index < self.num_jobs:
+            raise ValueError(f"generate.job_index: expected 0 <= job_index < num_jobs = {self.num_jobs}, got {self.job_index}")
 
 
 def to_generate_config(cfg: Any) -> GenerateConfig:

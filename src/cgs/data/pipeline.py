@@ -62,7 +62,7 @@ GRIPPER = "panda"
 def config_hash(cfg: GenerateConfig) -> str:
     """Hash of everything that changes the generated data (not paths, workers or progress)."""
     d = dataclasses.asdict(cfg)
-    for k in ("out", "workers", "overwrite", "keep_shards", "progress", "stats"):
+    for k in ("out", "workers", "overwrite", "keep_shards", "progress", "stats", "num_jobs", "job_index", "merge"):
         d.pop(k, None)
     if cfg.label.method != "sim":
         d.pop("sim", None)
@@ -298,16 +298,20 @@ def generate(
         "frames": "points and grasps in the camera frame of each view (OpenCV: +z forward); grasps/pose in the object frame",
         "object_set": {"kind": cfg.objects.kind, "count": len(names)},
     }
-    writer = CongStoreWriter(out, cfg.render.num_points, cfg.store, attrs, overwrite=cfg.overwrite)
     shard_dir = out / "shards"
-    shard_dir.mkdir(exist_ok=True)
     cache_dir = out / "cache"
-    first = writer.next_object
+    if cfg.merge:
+        writer: CongStoreWriter | None = CongStoreWriter(out, cfg.render.num_points, cfg.store, attrs, overwrite=cfg.overwrite)
+        first = writer.next_object
+    else:  # an array job: shards only; the store is opened by the final merging run
+        writer, first = None, 0
+    shard_dir.mkdir(parents=True, exist_ok=True)
     if not cfg.keep_shards:  # merged before a crash, not yet deleted
         for i in range(first):
             for p in shard_paths(shard_dir, i)[:2]:
                 p.unlink(missing_ok=True)
-    states = {i: _shard_state(shard_dir, i, chash, cfg.render.num_points) for i in range(first, len(names))}
+    mine = [i for i in range(first, len(names)) if i % cfg.num_jobs == cfg.job_index]
+    states = {i: _shard_state(shard_dir, i, chash, cfg.render.num_points) for i in mine}
     todo = [i for i, s in states.items() if s in ("todo", "corrupt")]
     corrupt = sum(s == "corrupt" for s in states.values())
     log.info("%d objects: %d merged, %d shards ready, %d to generate (%d corrupt)", len(names), first, len(states) - len(todo), len(todo), corrupt)
@@ -342,6 +346,16 @@ def generate(
                     raise
         bar.close()
     gen_seconds = time.perf_counter() - t_gen
+    if writer is None:
+        return {
+            "out": str(out),
+            "job_index": cfg.job_index,
+            "num_jobs": cfg.num_jobs,
+            "objects_assigned": len(mine),
+            "shards_generated_this_run": len(todo),
+            "corrupt_shards_regenerated": corrupt,
+            "generation_seconds_wall": gen_seconds,
+        }
 
     # Merge in object order.
     t_merge = time.perf_counter()

@@ -1,0 +1,22 @@
+# CongDataModule: one DataModule for every model; `mode` picks the model input.
+#   vcgs: cloud + target flag + one positive on the area   graspnet: whole cloud, a positive of the object
+#   tai: only the area's points (resampled to N)           evaluator: cloud + grasp + success label
+defaults:
+  - data_schema
+  - _self_
+
+_target_: cgs.data.datamodule.CongDataModule
+path: ???
+mode: vcgs
+batch_size: 64
+num_workers: 2
+center: true
+train_split: train
+val_split: val
+test_split: test
+evaluator_mix: [0.3, 0.4, 0.3]   # positives, hard negatives, simulated negatives
+in_memory: false
+shuffle: true
+pin_memory: false
+persistent_workers: true
+drop_last: false

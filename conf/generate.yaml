@@ -1,0 +1,67 @@
+# python -m cgs.generate objects=builtin out=PATH [preset=tiny] [workers=2] [objects.count=...]
+# Resumable: run the same command again after an interruption. Inspect with `--cfg job`.
+defaults:
+  - generate_schema
+  - objects: builtin
+  - sim: paper
+  - _self_
+  - preset: null
+
+out: data/cong
+seed: 0
+workers: 2
+overwrite: false
+keep_shards: false
+progress: true
+stats: true
+
+grasps:
+  num_candidates: 2000        # ACRONYM: 2000 per object
+  friction_coef: 0.4
+  depth_range: [0.07, 0.105]
+  width_margin: 0.002
+  collision_points: 3000
+  collision_margin: 0.0
+  max_rounds: 20
+  hard_negatives: 200         # perturbed positives per object (evaluator's hard negatives)
+  perturb_translation: 0.03
+  perturb_euler: [0.6, 0.2, 0.6]
+
+label:
+  method: sim                 # sim | geometric (smoke tests only: not physics)
+  workers: 1
+  seed: 0
+
+render:
+  views: 100                  # paper: 100
+  num_points: 1024
+  width: 320
+  height: 240
+  fov_deg: 45.0
+  distance_factor: [1.05, 1.4]
+  noise_std: 0.0
+  min_hits: 256
+
+cong:
+  num_queries: 50             # paper: K = 50
+  radius_ref: diagonal        # paper; released code: half_diagonal
+  d: 0.02                     # paper; released code: 0.002
+  drop_empty: true
+
+split:
+  val_fraction: 0.05
+  test_fraction: 0.0426       # paper: 123 of 2889 objects held out
+  seed: 0
+
+store:
+  example_chunk: 256
+  view_chunk: 16
+  grasp_chunk: 8192
+  clevel: 5
+
+hydra:
+  run:
+    dir: runs/generate/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: runs/generate/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra:job.num}

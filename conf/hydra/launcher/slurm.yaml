@@ -1,0 +1,33 @@
+# The same generation command on a SLURM cluster, one job per shard range (needs the optional
+# `cluster` extra: pip install 'cgs[cluster]', i.e. hydra-submitit-launcher). Example, 2889
+# objects in 30 jobs of ~97 objects, each job owning its own store, merged by a last run:
+#   python -m cgs.generate -m hydra/launcher=slurm objects=mesh_dir objects.path=/data/meshes \
+#     +shard=range(0,30) ...   (see experiments/data/README.md, "Cluster")
+# Every field is spelled out, so this file composes without the plugin installed.
+_target_: hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher
+submitit_folder: ${hydra.sweep.dir}/.submitit/%j
+timeout_min: 720
+cpus_per_task: 16
+gpus_per_node: null
+tasks_per_node: 1
+mem_gb: 32
+nodes: 1
+name: ${hydra.job.name}
+stderr_to_stdout: false
+partition: null
+qos: null
+comment: null
+constraint: null
+exclude: null
+gres: null
+cpus_per_gpu: null
+gpus_per_task: null
+mem_per_gpu: null
+mem_per_cpu: null
+account: null
+signal_delay_s: 120
+max_num_timeout: 3
+additional_parameters: {}
+array_parallelism: 256
+setup: null
+srun_args: null
