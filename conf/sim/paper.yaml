@@ -18,7 +18,7 @@ condim: 4
 torsional_friction: 0.005
 rolling_friction: 0.0001
 solref: [0.01, 1.0]
-solimp: [0.95, 0.99, 0.001, 0.5, 2.0]
+solimp: [0.8, 0.99, 0.01, 0.5, 2.0]  # calibrated on the ACRONYM mug (experiments/sim_calibration)
 margin: 0.0
 multiccd: true
 hand_armature: 100.0

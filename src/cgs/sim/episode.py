@@ -157,10 +157,13 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
         d.ctrl[:] = min(sm.travel, (i + 1) * ramp)
         step_hand(zeros, zeros)
         steps += 1
-        if i % cfg.check_every == 0 and _unstable(sm, cfg):
-            out["outcome"] = float(Outcome.UNSTABLE)
-            out["steps"] = steps
-            return out
+        if i % cfg.check_every == 0:
+            if _unstable(sm, cfg):
+                out["outcome"] = float(Outcome.UNSTABLE)
+                out["steps"] = steps
+                return out
+            if _gap(sm) < cfg.min_gap:  # the fingers met: nothing can be between them any more
+                break
     if _unstable(sm, cfg):
         out["outcome"] = float(Outcome.UNSTABLE)
         out["steps"] = steps
