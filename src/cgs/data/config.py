@@ -429,7 +429,9 @@ class GenerateConfig:
             raise ValueError("out: expected a store path, got an empty string")
         _positive("generate", workers=self.workers, num_jobs=self.num_jobs)
         if not 0 <= self.job_index < self.num_jobs:
-            raise ValueError(f"generate.job_index: expected 0 <= job_index < num_jobs = {self.num_jobs}, got {self.job_index}")
+            raise ValueError(
+                f"generate.job_index: expected 0 <= job_index < num_jobs = {self.num_jobs}, got {self.job_index}"
+            )
 
 
 def to_generate_config(cfg: Any) -> GenerateConfig:

@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
-from cgs.data.cong import target_areas
 from cgs.data.config import GenerateConfig
+from cgs.data.cong import target_areas
 from cgs.data.grasps import (
     OUTCOME_COLLISION,
     SOURCE_CANDIDATE,
@@ -43,7 +43,14 @@ from cgs.data.grasps import (
     sample_antipodal_grasps,
 )
 from cgs.data.objects import ObjectAsset, ObjectLoadError, ObjectSet, make_object_set
-from cgs.data.record import ObjectRecord, ShardError, read_shard, shard_paths, write_json_atomic, write_shard
+from cgs.data.record import (
+    ObjectRecord,
+    ShardError,
+    read_shard,
+    shard_paths,
+    write_json_atomic,
+    write_shard,
+)
 from cgs.data.render import render_views
 from cgs.data.split import assign_splits
 from cgs.data.store import CongStoreWriter
@@ -62,7 +69,17 @@ GRIPPER = "panda"
 def config_hash(cfg: GenerateConfig) -> str:
     """Hash of everything that changes the generated data (not paths, workers or progress)."""
     d = dataclasses.asdict(cfg)
-    for k in ("out", "workers", "overwrite", "keep_shards", "progress", "stats", "num_jobs", "job_index", "merge"):
+    for k in (
+        "out",
+        "workers",
+        "overwrite",
+        "keep_shards",
+        "progress",
+        "stats",
+        "num_jobs",
+        "job_index",
+        "merge",
+    ):
         d.pop(k, None)
     if cfg.label.method != "sim":
         d.pop("sim", None)
@@ -83,7 +100,14 @@ def sim_config_from(node: Any) -> Any:
 
 
 def _label_all(
-    asset: ObjectAsset, cfg: GenerateConfig, sim_cfg: Any, rng: np.random.Generator, surface: np.ndarray, index: int, timings: dict[str, float], cache_dir: Path
+    asset: ObjectAsset,
+    cfg: GenerateConfig,
+    sim_cfg: Any,
+    rng: np.random.Generator,
+    surface: np.ndarray,
+    index: int,
+    timings: dict[str, float],
+    cache_dir: Path,
 ) -> LabelledGrasps:
     t = time.perf_counter()
     if asset.grasps is not None and asset.labels is not None:
@@ -117,19 +141,29 @@ def _label_all(
     seed = cfg.label.seed + index
     ok, outcome = label_grasps(asset, cand, cfg.label, sim_cfg, seed, GRIPPER, cache_dir)
     timings["label"] += time.perf_counter() - t
-    parts = [LabelledGrasps(cand.astype(np.float32), ok, outcome, np.full(len(cand), SOURCE_CANDIDATE, np.int8))]
+    parts = [
+        LabelledGrasps(
+            cand.astype(np.float32), ok, outcome, np.full(len(cand), SOURCE_CANDIDATE, np.int8)
+        )
+    ]
     if cfg.grasps.hard_negatives and ok.any():
         t = time.perf_counter()
         pert = perturb_grasps(cand[ok], cfg.grasps.hard_negatives, cfg.grasps, rng)
         col = gripper_collides(pert, surface, GRIPPER)
         timings["sample"] += time.perf_counter() - t
         t = time.perf_counter()
-        free_ok, free_out = label_grasps(asset, pert[~col], cfg.label, sim_cfg, seed + 1_000_003, GRIPPER, cache_dir)
+        free_ok, free_out = label_grasps(
+            asset, pert[~col], cfg.label, sim_cfg, seed + 1_000_003, GRIPPER, cache_dir
+        )
         timings["label"] += time.perf_counter() - t
         p_ok = np.zeros(len(pert), bool)
         p_out = np.full(len(pert), OUTCOME_COLLISION, np.int8)
         p_ok[~col], p_out[~col] = free_ok, free_out
-        parts.append(LabelledGrasps(pert.astype(np.float32), p_ok, p_out, np.full(len(pert), SOURCE_PERTURBED, np.int8)))
+        parts.append(
+            LabelledGrasps(
+                pert.astype(np.float32), p_ok, p_out, np.full(len(pert), SOURCE_PERTURBED, np.int8)
+            )
+        )
     return LabelledGrasps.concat(parts)
 
 
@@ -152,11 +186,15 @@ def process_object(
         raise ObjectLoadError(name, f"{type(e).__name__}: {e}") from None
     timings["load"] = time.perf_counter() - t
     rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, index]))
-    surface = np.asarray(asset.mesh.sample(cfg.grasps.collision_points, seed=int(rng.integers(2**31))))
+    surface = np.asarray(
+        asset.mesh.sample(cfg.grasps.collision_points, seed=int(rng.integers(2**31)))
+    )
     grasps = _label_all(asset, cfg, sim_cfg, rng, surface, index, timings, cache_dir)
     positives = np.flatnonzero(grasps.success)
     if len(positives) == 0:
-        raise ObjectLoadError(name, f"no positive grasp among {len(grasps)} (nothing to learn from)")
+        raise ObjectLoadError(
+            name, f"no positive grasp among {len(grasps)} (nothing to learn from)"
+        )
     t = time.perf_counter()
     points, T, hits = render_views(asset.mesh, cfg.render, rng)
     timings["render"] = time.perf_counter() - t
@@ -168,7 +206,9 @@ def process_object(
     dropped = 0
     for v in range(len(points)):
         centres_cam = centres_obj @ T[v, :3, :3].T.astype(np.float64) + T[v, :3, 3]
-        va = target_areas(points[v], centres_cam, cfg.cong.num_queries, rmax, cfg.cong.d, rng, cfg.cong.drop_empty)
+        va = target_areas(
+            points[v], centres_cam, cfg.cong.num_queries, rmax, cfg.cong.d, rng, cfg.cong.drop_empty
+        )
         dropped += va.dropped
         ex_view.append(np.full(len(va.query), v, np.int32))
         ex_query.append(va.query.astype(np.int32))
@@ -191,10 +231,13 @@ def process_object(
         view_hits=hits,
         ex_view=np.concatenate(ex_view) if ex_view else np.zeros(0, np.int32),
         ex_query=np.concatenate(ex_query) if ex_query else np.zeros(0, np.int32),
-        ex_radius=np.concatenate(ex_radius).astype(np.float32) if ex_radius else np.zeros(0, np.float32),
+        ex_radius=np.concatenate(ex_radius).astype(np.float32)
+        if ex_radius
+        else np.zeros(0, np.float32),
         ex_mask=np.concatenate(ex_mask) if ex_mask else np.zeros((0, nb), np.uint8),
         ex_grasp_offsets=np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
         ex_grasps=np.concatenate(ex_lists).astype(np.int32) if ex_lists else np.zeros(0, np.int32),
+        parts_json=json.dumps([dataclasses.asdict(p) for p in asset.parts]) if asset.parts else "",
     )
     timings["cong"] = time.perf_counter() - t
     rec.stats = {
@@ -233,14 +276,16 @@ def _worker_run(index: int, shard_dir: str, chash: str) -> dict[str, Any]:
         rec = process_object(_W["objects"], index, cfg, _W["sim"], _W["cache"])
     except ObjectLoadError as e:
         _, _, skip = shard_paths(Path(shard_dir), index)
-        write_json_atomic(skip, {"index": index, "name": e.name, "reason": e.reason, "config_hash": chash})
+        write_json_atomic(
+            skip, {"index": index, "name": e.name, "reason": e.reason, "config_hash": chash}
+        )
         return {"index": index, "skipped": e.reason, "name": e.name}
     write_shard(Path(shard_dir), rec, chash)
     return {"index": index, "name": rec.name, "stats": rec.stats}
 
 
 def _shard_state(shard_dir: Path, index: int, chash: str, num_points: int) -> str:
-    """"done", "skipped" or "todo" (a corrupt or foreign shard is removed and is "todo")."""
+    """ "done", "skipped" or "todo" (a corrupt or foreign shard is removed and is "todo")."""
     data, manifest, skip = shard_paths(shard_dir, index)
     if skip.is_file():
         try:
@@ -301,8 +346,9 @@ def generate(
     shard_dir = out / "shards"
     cache_dir = out / "cache"
     if cfg.merge:
-        writer: CongStoreWriter | None = CongStoreWriter(out, cfg.render.num_points, cfg.store, attrs, overwrite=cfg.overwrite)
-        first = writer.next_object
+        w = CongStoreWriter(out, cfg.render.num_points, cfg.store, attrs, overwrite=cfg.overwrite)
+        writer: CongStoreWriter | None = w
+        first = w.next_object
     else:  # an array job: shards only; the store is opened by the final merging run
         writer, first = None, 0
     shard_dir.mkdir(parents=True, exist_ok=True)
@@ -314,7 +360,14 @@ def generate(
     states = {i: _shard_state(shard_dir, i, chash, cfg.render.num_points) for i in mine}
     todo = [i for i, s in states.items() if s in ("todo", "corrupt")]
     corrupt = sum(s == "corrupt" for s in states.values())
-    log.info("%d objects: %d merged, %d shards ready, %d to generate (%d corrupt)", len(names), first, len(states) - len(todo), len(todo), corrupt)
+    log.info(
+        "%d objects: %d merged, %d shards ready, %d to generate (%d corrupt)",
+        len(names),
+        first,
+        len(states) - len(todo),
+        len(todo),
+        corrupt,
+    )
 
     t_gen = time.perf_counter()
     if todo:
@@ -329,8 +382,15 @@ def generate(
                     on_shard(i)
         else:
             ctx = mp.get_context("spawn")
-            with ProcessPoolExecutor(min(cfg.workers, len(todo)), mp_context=ctx, initializer=_worker_init, initargs=(cfg, cfg.sim, cache_dir)) as ex:
-                pending: set[Future[dict[str, Any]]] = {ex.submit(_worker_run, i, str(shard_dir), chash) for i in todo}
+            with ProcessPoolExecutor(
+                min(cfg.workers, len(todo)),
+                mp_context=ctx,
+                initializer=_worker_init,
+                initargs=(cfg, cfg.sim, cache_dir),
+            ) as ex:
+                pending: set[Future[dict[str, Any]]] = {
+                    ex.submit(_worker_run, i, str(shard_dir), chash) for i in todo
+                }
                 try:
                     while pending:
                         done, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -360,7 +420,12 @@ def generate(
     # Merge in object order.
     t_merge = time.perf_counter()
     skipped: list[dict[str, Any]] = []
-    for i in tqdm(range(first, len(names)), desc="merge", unit="obj", disable=not cfg.progress or first >= len(names)):
+    for i in tqdm(
+        range(first, len(names)),
+        desc="merge",
+        unit="obj",
+        disable=not cfg.progress or first >= len(names),
+    ):
         data, manifest, skip = shard_paths(shard_dir, i)
         if skip.is_file():
             skipped.append(json.loads(skip.read_text()))
@@ -371,7 +436,14 @@ def generate(
         if not cfg.keep_shards:
             data.unlink(missing_ok=True)
             manifest.unlink(missing_ok=True)
-        _append_stats(out, {"index": i, "name": rec.name, **{k: v for k, v in rec.stats.items() if k != "grasps_per_area"}})
+        _append_stats(
+            out,
+            {
+                "index": i,
+                "name": rec.name,
+                **{k: v for k, v in rec.stats.items() if k != "grasps_per_area"},
+            },
+        )
         if on_merge:
             on_merge(i)
     merge_seconds = time.perf_counter() - t_merge
@@ -383,7 +455,19 @@ def generate(
     skipped.sort(key=lambda d: int(d.get("index", 0)))
     all_stats = _read_stats(out)
     gpa = _grasps_per_area(writer)
-    summary = _summary(cfg, names, writer.counts, all_stats, gpa, skipped, corrupt, len(todo), gen_seconds, merge_seconds, time.perf_counter() - t_start)
+    summary = _summary(
+        cfg,
+        names,
+        writer.counts,
+        all_stats,
+        gpa,
+        skipped,
+        corrupt,
+        len(todo),
+        gen_seconds,
+        merge_seconds,
+        time.perf_counter() - t_start,
+    )
     writer.finish({"summary": summary})
     if cfg.stats:
         from cgs.data.stats import write_stats
@@ -413,7 +497,7 @@ def _read_stats(out: Path) -> list[dict[str, Any]]:
 
 def _grasps_per_area(writer: CongStoreWriter, block: int = 1 << 20) -> np.ndarray:
     """Positive grasps of every stored example, read from the offsets in blocks."""
-    arr = writer.root["examples/grasp_offsets"]
+    arr: Any = writer.root["examples/grasp_offsets"]
     n = writer.counts["examples"]
     out = []
     for s in range(0, n, block):
@@ -424,7 +508,9 @@ def _grasps_per_area(writer: CongStoreWriter, block: int = 1 << 20) -> np.ndarra
 
 def _report(status: dict[str, Any]) -> None:
     if "skipped" in status:
-        log.warning("skipped object %d (%s): %s", status["index"], status["name"], status["skipped"])
+        log.warning(
+            "skipped object %d (%s): %s", status["index"], status["name"], status["skipped"]
+        )
 
 
 def _summary(
@@ -450,7 +536,10 @@ def _summary(
         "objects_total": len(names),
         "objects_stored": counts["objects"],
         "objects_skipped": len(skipped),
-        "skipped": [{"index": s.get("index"), "name": s.get("name"), "reason": s.get("reason")} for s in skipped],
+        "skipped": [
+            {"index": s.get("index"), "name": s.get("name"), "reason": s.get("reason")}
+            for s in skipped
+        ],
         "shards_generated_this_run": generated,
         "corrupt_shards_regenerated": corrupt,
         "views": counts["views"],
@@ -464,7 +553,9 @@ def _summary(
         "generation_seconds_wall": gen_seconds,
         "merge_seconds_wall": merge_seconds,
         "total_seconds_wall": total_seconds,
-        "objects_per_minute_wall": 60.0 * generated / gen_seconds if gen_seconds > 0 and generated else 0.0,
+        "objects_per_minute_wall": 60.0 * generated / gen_seconds
+        if gen_seconds > 0 and generated
+        else 0.0,
         "label_method": cfg.label.method,
         "workers": cfg.workers,
     }

@@ -54,6 +54,7 @@ class ObjectRecord:
         ex_mask: (E, N // 8) uint8 area membership, ``np.packbits(..., bitorder="little")``.
         ex_grasp_offsets: (E + 1,) int64 offsets into ``ex_grasps``.
         ex_grasps: (P,) int32 local indices of the positive grasps on each area.
+        parts_json: JSON list of the simulator primitives (builtin objects), else "".
         stats: timings and counters (not stored in the Zarr arrays).
     """
 
@@ -74,6 +75,7 @@ class ObjectRecord:
     ex_mask: np.ndarray
     ex_grasp_offsets: np.ndarray
     ex_grasps: np.ndarray
+    parts_json: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
 
     ARRAYS = (
@@ -191,6 +193,7 @@ def write_shard(shard_dir: Path, rec: ObjectRecord, config_hash: str) -> Path:
         "name": rec.name,
         "source": rec.source,
         "bbox_diagonal": rec.bbox_diagonal,
+        "parts_json": rec.parts_json,
         "config_hash": config_hash,
         "sha256": _sha256(data),
         "stats": rec.stats,
@@ -226,6 +229,7 @@ def read_shard(
     rec = ObjectRecord(
         **{k: meta[k] for k in ("index", "name", "source", "bbox_diagonal")},
         **arrays,
+        parts_json=str(meta.get("parts_json", "")),
         stats=meta.get("stats", {}),
     )
     assert set(ObjectRecord.ARRAYS) <= names

@@ -67,6 +67,7 @@ def _specs(num_points: int) -> list[_Spec]:
     return [
         _Spec("objects/name", (), "str", "example_chunk"),
         _Spec("objects/source", (), "str", "example_chunk"),
+        _Spec("objects/parts", (), "str", "example_chunk"),
         _Spec("objects/index", (), "int32", "example_chunk"),
         _Spec("objects/split", (), "int8", "example_chunk"),
         _Spec("objects/bbox_diagonal", (), "float32", "example_chunk"),
@@ -252,6 +253,7 @@ class CongStoreWriter:
         self._truncate()
         self._append("objects/name", np.array([rec.name], dtype=object).astype(str))
         self._append("objects/source", np.array([rec.source]).astype(str))
+        self._append("objects/parts", np.array([rec.parts_json]).astype(str))
         self._append("objects/index", np.array([rec.index], np.int32))
         self._append("objects/split", np.array([SPLIT_CODES[split]], np.int8))
         self._append("objects/bbox_diagonal", np.array([rec.bbox_diagonal], np.float32))
@@ -441,6 +443,57 @@ class CongStore:
 
         out: dict[str, np.ndarray] = self._obj_grasps.get(obj, load)
         return out
+
+    def split_indices(self, split: str) -> np.ndarray:
+        """Indices ``i`` of ``self[i]`` whose object is in ``split`` ("all": every index)."""
+        if split not in SPLITS:
+            raise ValueError(f"split: expected one of {list(SPLITS)}, got {split!r}")
+        idx = []
+        for k, obj in enumerate(self.objects):
+            if split == "all" or self.object_split[obj] == SPLIT_CODES[split]:
+                idx.append(np.arange(self._cum[k], self._cum[k + 1]))
+        return np.concatenate(idx).astype(np.int64) if idx else np.zeros(0, np.int64)
+
+    def to_object_frame(self, i: int, grasps: np.ndarray) -> np.ndarray:
+        """Grasps given in the frame of ``self[i]["points"]`` (camera frame), as (G, 4, 4) in the
+        object frame the simulator uses."""
+        e, _ = self.global_index(int(i))
+        _, T = self.view(int(self._scalar("examples/view", e)))
+        g = np.asarray(grasps, np.float64).reshape(-1, 4, 4)
+        return np.linalg.inv(T.astype(np.float64)) @ g
+
+    def object_asset(self, obj: int) -> Any:
+        """The :class:`cgs.data.objects.ObjectAsset` of object row ``obj``, rebuilt from the
+        stored primitives (builtin) or reloaded through the generating object-set config."""
+        from cgs.data.objects import ObjectAsset, Part, make_object_set, parts_to_mesh
+
+        parts_json = str(self._a["objects/parts"][obj])
+        name = self.object_names[obj]
+        if parts_json:
+            parts = [
+                Part(d["kind"], tuple(d["size"]), tuple(d["pos"]), tuple(d["quat"]))
+                for d in json.loads(parts_json)
+            ]
+            cfg = self.attrs["config"]["objects"]
+            return ObjectAsset(
+                name=name,
+                source="builtin",
+                mesh=parts_to_mesh(parts),
+                parts=parts,
+                density=float(cfg.get("density", 150.0)),
+                friction=float(cfg.get("friction", 1.0)),
+            )
+        objects = make_object_set(self.attrs["config"]["objects"])
+        return objects.load(int(self._a["objects/index"][obj]))
+
+    def sim_object(self, obj: int, cache_dir: str | Path | None = None) -> Any:
+        """A :class:`cgs.sim.SimObject` of object row ``obj`` (exact primitives for builtin
+        objects, CoACD hulls cached under ``cache_dir`` (default ``<store>/cache``) otherwise)."""
+        from cgs.data.grasps import _sim_object
+
+        return _sim_object(
+            self.object_asset(obj), Path(cache_dir) if cache_dir else self.path / "cache"
+        )
 
     def view(self, v: int) -> tuple[np.ndarray, np.ndarray]:
         """(points (N, 3) camera frame, T_cam_obj (4, 4)) of view row ``v``."""

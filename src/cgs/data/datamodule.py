@@ -1,0 +1,217 @@
+"""One LightningDataModule for every model: :class:`CongDataModule` over a CONG store.
+
+Batches are dicts of tensors (B = batch size, N = points per cloud):
+
+===============  =================  ==========================================================
+key              shape, dtype       meaning
+===============  =================  ==========================================================
+``points``       (B, N, 3) float32  the model's cloud: the view (vcgs, graspnet, evaluator) or
+                                    the target area's points resampled to N (tai)
+``features``     (B, N, C) float32  per-point features: C = 1 target flag (vcgs), C = 0 else
+``target_mask``  (B, N) bool        the target area on ``points`` (all True for tai)
+``grasps``       (B, 4, 4) float32  one grasp: a positive on the area (vcgs, tai), a positive
+                                    of the object (graspnet), or the grasp to score (evaluator)
+``label``        (B,) float32       evaluator only: 1 success, 0 failure
+``kind``         (B,) int64         evaluator only: 0 positive, 1 hard negative, 2 sim negative
+``object_id``    (B,) int64         object row in the store
+``example_id``   (B,) int64         example index within the split
+``offset``       (B, 3) float32     what was subtracted (camera frame = points + offset)
+===============  =================  ==========================================================
+
+Frame: the camera frame of the view (OpenCV, +z forward), translated by ``-offset`` so the cloud
+is centred when ``center`` is true (the mean of ``points``); grasps are in the same frame.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import lightning as L
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, Dataset
+
+from cgs.data.config import DataConfig
+from cgs.data.grasps import SOURCE_PERTURBED
+from cgs.data.store import CongStore
+
+__all__ = ["CongDataModule", "CongDataset"]
+
+
+class CongDataset(Dataset[dict[str, torch.Tensor]]):
+    """Examples of one split of a CONG store, shaped for one model input ``mode``.
+
+    Randomness (which positive, which negative, TaI resampling) comes from torch's generator,
+    so ``lightning.seed_everything(seed, workers=True)`` makes it reproducible.
+
+    Args:
+        path: store folder.
+        split: "train", "val", "test" or "all".
+        mode: "vcgs", "graspnet", "tai" or "evaluator".
+        center: centre clouds (see the module docstring).
+        evaluator_mix: shares of positives, hard negatives and simulated negatives.
+        in_memory: load the store into memory.
+    """
+
+    def __init__(
+        self,
+        path: str,
+        split: str,
+        mode: str,
+        center: bool = True,
+        evaluator_mix: tuple[float, float, float] = (0.3, 0.4, 0.3),
+        in_memory: bool = False,
+    ) -> None:
+        self.path, self.split, self.mode, self.center = path, split, mode, center
+        mix = np.asarray(evaluator_mix, float)
+        self.mix = mix / mix.sum()
+        self.in_memory = in_memory
+        self._store: CongStore | None = CongStore(path, split=split, in_memory=in_memory)
+        self._len = len(self._store)
+        self.num_points = self._store.num_points
+        self._cats: dict[int, list[np.ndarray]] = {}
+
+    @property
+    def store(self) -> CongStore:
+        """The store, opened lazily (each DataLoader worker gets its own after pickling)."""
+        if self._store is None:
+            self._store = CongStore(self.path, split=self.split, in_memory=self.in_memory)
+        return self._store
+
+    def __getstate__(self) -> dict[str, Any]:
+        d = dict(self.__dict__)
+        if not self.in_memory:
+            d["_store"] = None  # reopened in the worker; in-memory stores travel as they are
+        return d
+
+    def __len__(self) -> int:
+        return self._len
+
+    def _categories(self, obj: int) -> list[np.ndarray]:
+        if obj not in self._cats:
+            g = self.store.object_grasps(obj)
+            pos = np.flatnonzero(g["success"])
+            hard = np.flatnonzero(~g["success"] & (g["source"] == SOURCE_PERTURBED))
+            sim = np.flatnonzero(~g["success"] & (g["source"] != SOURCE_PERTURBED))
+            if len(self._cats) > 64:
+                self._cats.clear()
+            self._cats[obj] = [pos, hard, sim]
+        return self._cats[obj]
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        ex = self.store[i]
+        gen = np.random.default_rng(int(torch.randint(0, 2**62, (1,)).item()))
+        points, mask, T = ex["points"], ex["target_mask"], ex["T_cam_obj"]
+        obj = ex["object_id"]
+        out: dict[str, Any] = {}
+        if self.mode in ("vcgs", "tai"):
+            grasp = ex["grasps"][gen.integers(len(ex["grasps"]))]
+        elif self.mode == "graspnet":
+            g = self.store.object_grasps(obj)
+            pos = np.flatnonzero(g["success"])
+            grasp = T @ g["pose"][pos[gen.integers(len(pos))]]
+        else:
+            cats = self._categories(obj)
+            p = self.mix * np.array([len(c) > 0 for c in cats])
+            kind = int(gen.choice(3, p=p / p.sum()))
+            idx = cats[kind][gen.integers(len(cats[kind]))]
+            g = self.store.object_grasps(obj)
+            grasp = T @ g["pose"][idx]
+            out["label"] = torch.tensor(float(g["success"][idx]), dtype=torch.float32)
+            out["kind"] = torch.tensor(kind, dtype=torch.int64)
+        if self.mode == "tai":
+            idx_t = np.flatnonzero(mask)
+            sel = gen.choice(idx_t, self.num_points, replace=len(idx_t) < self.num_points)
+            points, mask = points[sel], np.ones(self.num_points, bool)
+        offset = points.mean(axis=0) if self.center else np.zeros(3, np.float32)
+        grasp = np.array(grasp, np.float32)
+        grasp[:3, 3] -= offset
+        feats = (
+            mask[:, None].astype(np.float32)
+            if self.mode == "vcgs"
+            else np.zeros((len(points), 0), np.float32)
+        )
+        out.update(
+            points=torch.from_numpy((points - offset).astype(np.float32)),
+            features=torch.from_numpy(feats),
+            target_mask=torch.from_numpy(mask.copy()),
+            grasps=torch.from_numpy(grasp),
+            object_id=torch.tensor(obj, dtype=torch.int64),
+            example_id=torch.tensor(int(i), dtype=torch.int64),
+            offset=torch.from_numpy(np.asarray(offset, np.float32)),
+        )
+        return out
+
+
+class CongDataModule(L.LightningDataModule):
+    """Serves VCGS, GraspNet, GraspNet-TaI and the evaluator from one CONG store.
+
+    Keyword arguments are the fields of :class:`cgs.data.config.DataConfig` (Hydra instantiates
+    it from ``conf/data/cong.yaml``); they are validated there. Batch keys, shapes and frames are
+    documented in this module's docstring and in ``docs/dataset_format.md``:
+    ``points`` (B, N, 3) float32, ``features`` (B, N, C) float32 (C = 1 target flag for vcgs,
+    C = 0 for graspnet and tai), ``target_mask`` (B, N) bool, ``grasps`` (B, 4, 4) float32,
+    ``object_id`` (B,) int64, ``offset`` (B, 3); evaluator mode adds ``label`` (B,) float32 and
+    ``kind`` (B,) int64.
+
+    Example::
+
+        dm = CongDataModule(path="data/cong", mode="vcgs", batch_size=64)
+        dm.setup("fit")
+        batch = next(iter(dm.train_dataloader()))
+    """
+
+    def __init__(self, path: str, **kwargs: Any) -> None:
+        super().__init__()
+        self.cfg = DataConfig(path=str(path), **kwargs)
+        self.save_hyperparameters({k: v for k, v in vars(self.cfg).items() if k != "_target_"})
+        self.datasets: dict[str, CongDataset] = {}
+
+    def _dataset(self, split: str) -> CongDataset:
+        if split not in self.datasets:
+            c = self.cfg
+            m0, m1, m2 = c.evaluator_mix
+            self.datasets[split] = CongDataset(
+                c.path,
+                split,
+                c.mode,
+                c.center,
+                (float(m0), float(m1), float(m2)),
+                c.in_memory,
+            )
+        return self.datasets[split]
+
+    @property
+    def in_features(self) -> int:
+        """C, the per-point feature count the model should expect."""
+        return 1 if self.cfg.mode == "vcgs" else 0
+
+    def setup(self, stage: str | None = None) -> None:
+        if stage in (None, "fit"):
+            self._dataset(self.cfg.train_split)
+            self._dataset(self.cfg.val_split)
+        if stage in (None, "validate"):
+            self._dataset(self.cfg.val_split)
+        if stage in (None, "test", "predict"):
+            self._dataset(self.cfg.test_split)
+
+    def _loader(self, split: str, train: bool) -> DataLoader[dict[str, torch.Tensor]]:
+        c = self.cfg
+        return DataLoader(
+            self._dataset(split),
+            batch_size=c.batch_size,
+            shuffle=train and c.shuffle,
+            num_workers=c.num_workers,
+            pin_memory=c.pin_memory,
+            persistent_workers=c.persistent_workers and c.num_workers > 0,
+            drop_last=train and c.drop_last,
+        )
+
+    def train_dataloader(self) -> DataLoader[dict[str, torch.Tensor]]:
+        return self._loader(self.cfg.train_split, True)
+
+    def val_dataloader(self) -> DataLoader[dict[str, torch.Tensor]]:
+        return self._loader(self.cfg.val_split, False)
+
+    def test_dataloader(self) -> DataLoader[dict[str, torch.Tensor]]:
+        return self._loader(self.cfg.test_split, False)
