@@ -146,3 +146,16 @@ def test_bad_inputs_name_the_argument() -> None:
         GraspCVAE(latent_prior="cauchy")
     with pytest.raises(ValueError, match="points: expected one cloud"):
         net.sample(make_clouds(2, 64), torch.zeros(2, 64, 1), 3)
+
+
+def test_bf16_autocast_keeps_poses_and_loss_in_float32() -> None:
+    net = GraspCVAE(in_features=1, **SMALL)
+    batch = cvae_batch(4, 256, 1)
+    with torch.autocast("cpu", dtype=torch.bfloat16):
+        out = net(batch["points"], batch["features"], batch["grasps"])
+        terms = net.loss(out, batch["grasps"])
+    assert out["grasps"].dtype == torch.float32 and terms["loss"].dtype == torch.float32
+    assert torch.isfinite(terms["loss"])
+    terms["loss"].backward()
+    rot = out["grasps"][:, :3, :3].detach()
+    torch.testing.assert_close(torch.linalg.det(rot), torch.ones(4))

@@ -29,8 +29,10 @@ def _naive_sa(layer: SetAbstraction, xyz: torch.Tensor, feats: torch.Tensor) -> 
     grouped = gather_points(torch.cat([xyz, feats], -1), g.neighbours_idx)
     grouped = torch.cat([grouped[..., :3] - centers[:, :, None], grouped[..., 3:]], -1)
     b, m, k, c = grouped.shape
-    h = layer.tail(layer.first(grouped.reshape(-1, c))).reshape(b, m, k, -1)
-    return h.amax(2)
+    h = torch.relu(layer.norms[0](layer.first(grouped.reshape(-1, c))))
+    for lin, bn in zip(layer.linears, list(layer.norms)[1:], strict=True):
+        h = torch.relu(bn(lin(h)))
+    return h.reshape(b, m, k, -1).amax(2)
 
 
 @pytest.mark.parametrize("c", [0, 1, 5])
@@ -38,6 +40,12 @@ def test_set_abstraction_equals_textbook_grouping(c: int) -> None:
     xyz = make_clouds(2, 128)
     feats = torch.randn(2, 128, c)
     layer = SetAbstraction(c, [8, 16], npoint=16, radius=0.03, nsample=8)
+    with torch.no_grad():  # non-trivial running statistics for the folded eval path
+        for bn in layer.norms:
+            bn.running_mean.uniform_(-0.5, 0.5)
+            bn.running_var.uniform_(0.5, 2.0)
+            bn.weight.uniform_(0.5, 1.5)
+            bn.bias.uniform_(-0.2, 0.2)
     for mode in (True, False):
         layer.train(mode)
         new_xyz, out = layer(xyz, feats)

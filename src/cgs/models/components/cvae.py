@@ -14,6 +14,7 @@ absolute positions in F do not matter. Grasps are ``(B, 4, 4)`` poses of the gra
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import cast
 
 import torch
 import torch.nn.functional as F
@@ -194,7 +195,9 @@ class GraspDecoder(nn.Module):
             raise ValueError(f"z: expected shape ({b}, {self.latent_size}), got {tuple(z.shape)}")
         per_point = torch.cat([features, z[:, None, :].expand(b, n, self.latent_size)], dim=-1)
         h = self.backbone(points, per_point, groupings)
-        return F.normalize(self.q_head(h), dim=-1), self.t_head(h)
+        # Heads in the points' dtype, so bf16 autocast never reaches the pose arithmetic.
+        q = F.normalize(self.q_head(h).to(points.dtype), dim=-1)
+        return q, self.t_head(h).to(points.dtype)
 
 
 class GraspCVAE(nn.Module):
@@ -273,8 +276,8 @@ class GraspCVAE(nn.Module):
 
     @staticmethod
     def _to_pose(q: torch.Tensor, t: torch.Tensor, centroid: torch.Tensor) -> torch.Tensor:
-        rot = quaternion_to_matrix(q)
-        return rt_to_matrix(rot, t + centroid[:, 0]).to(q.dtype)  # type: ignore[union-attr,arg-type]
+        rot = cast(torch.Tensor, quaternion_to_matrix(q))
+        return cast(torch.Tensor, rt_to_matrix(rot, t + centroid[:, 0])).to(q.dtype)
 
     # -- public API ----------------------------------------------------------------------------
 
@@ -298,11 +301,11 @@ class GraspCVAE(nn.Module):
             )
         g = grasps.to(pc.dtype).clone()
         g[:, :3, 3] = g[:, :3, 3] - centroid[:, 0]
-        code = encode_grasps(g, self.grasp_encoding)  # (B, D)
+        code = encode_grasps(g, self.grasp_encoding).to(pc.dtype)  # (B, D)
         b, n, _ = pc.shape
         per_point = torch.cat([feats, code[:, None, :].expand(b, n, code.shape[-1])], dim=-1)
         h = self.encoder(pc, per_point)
-        return self.mu_head(h), self.logvar_head(h)
+        return self.mu_head(h).to(pc.dtype), self.logvar_head(h).to(pc.dtype)
 
     def decode(
         self, points: torch.Tensor, features: torch.Tensor | None, z: torch.Tensor
@@ -365,8 +368,10 @@ class GraspCVAE(nn.Module):
             Scalars ``loss``, ``recon`` (batch mean of :func:`control_point_l1`), ``kl`` (batch
             mean of :func:`kl_divergence`).
         """
-        recon = control_point_l1(out["grasps"], grasps, self.gripper).mean()
-        kl = kl_divergence(out["mu"], out["logvar"]).mean()
+        with torch.autocast(out["grasps"].device.type, enabled=False):
+            pred = out["grasps"].float()
+            recon = control_point_l1(pred, grasps.float(), self.gripper).mean()
+            kl = kl_divergence(out["mu"].float(), out["logvar"].float()).mean()
         return {"loss": recon + kl_weight * kl, "recon": recon, "kl": kl}
 
     def sample_latents(

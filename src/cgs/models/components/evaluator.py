@@ -105,7 +105,7 @@ class GraspEvaluator(nn.Module):
             grasps = grasps.to(points.dtype).clone()
             grasps[:, :3, 3] = grasps[:, :3, 3] - centroid[:, 0]
         xyz, flags = evaluator_input(points, grasps, self.gripper)
-        return self.head(self.backbone(xyz, flags))[:, 0]
+        return self.head(self.backbone(xyz, flags))[:, 0].to(points.dtype)
 
     def loss(self, logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
         """Mean binary cross-entropy.
@@ -121,7 +121,7 @@ class GraspEvaluator(nn.Module):
             raise ValueError(
                 f"labels: expected shape {tuple(logits.shape)}, got {tuple(labels.shape)}"
             )
-        return F.binary_cross_entropy_with_logits(logits, labels.to(logits.dtype))
+        return F.binary_cross_entropy_with_logits(logits.float(), labels.float())
 
     @torch.no_grad()
     def score(

@@ -22,6 +22,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import pairwise
+from typing import cast
 
 import torch
 from torch import nn
@@ -74,14 +75,6 @@ def gather_points(x: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
     offsets = (torch.arange(b, device=idx.device) * n).view(b, *([1] * (idx.ndim - 1)))
     flat = (idx + offsets).reshape(-1)
     return x.reshape(b * n, c).index_select(0, flat).reshape(*idx.shape, c)
-
-
-def _mlp_tail(widths: Sequence[int]) -> nn.Sequential:
-    """BN + ReLU after the first (pre-grouping) linear, then Linear(no bias) + BN + ReLU layers."""
-    layers: list[nn.Module] = [nn.BatchNorm1d(widths[0]), nn.ReLU(inplace=True)]
-    for cin, cout in pairwise(widths):
-        layers += [nn.Linear(cin, cout, bias=False), nn.BatchNorm1d(cout), nn.ReLU(inplace=True)]
-    return nn.Sequential(*layers)
 
 
 @dataclass
@@ -138,9 +131,13 @@ class SetAbstraction(nn.Module):
         self.nsample = None if nsample is None else int(nsample)
         widths = [int(w) for w in mlp]
         self.out_features = widths[-1]
-        # First layer split in its xyz and feature columns (see the module docstring).
+        # Layer 0 runs on the input points before grouping (see the module docstring); every
+        # linear is bias-free because a BatchNorm follows it.
         self.first = nn.Linear(3 + self.in_features, widths[0], bias=False)
-        self.tail = _mlp_tail(widths)
+        self.linears = nn.ModuleList(
+            nn.Linear(cin, cout, bias=False) for cin, cout in pairwise(widths)
+        )
+        self.norms = nn.ModuleList(nn.BatchNorm1d(w) for w in widths)
 
     @property
     def group_all(self) -> bool:
@@ -166,10 +163,10 @@ class SetAbstraction(nn.Module):
                 f"points, got N = {n}"
             )
         with torch.no_grad():
-            centers_idx = farthest_point_sampling(xyz.detach(), self.npoint)
+            centers_idx = cast(torch.Tensor, farthest_point_sampling(xyz.detach(), self.npoint))
             centers = gather_points(xyz.detach(), centers_idx)
             nbr, _ = ball_query(xyz.detach(), centers, self.radius, self.nsample)
-        return Grouping(centers_idx, nbr)  # type: ignore[arg-type]
+        return Grouping(centers_idx, cast(torch.Tensor, nbr))
 
     def forward(
         self, xyz: torch.Tensor, features: torch.Tensor, grouping: Grouping | None = None
@@ -191,22 +188,65 @@ class SetAbstraction(nn.Module):
                 f"features: expected shape ({b}, {n}, {self.in_features}), "
                 f"got {tuple(features.shape)}"
             )
-        per_point = self.first(torch.cat([xyz, features], dim=-1))  # (B, N, W0)
+        # In eval mode every BatchNorm is folded into the linear before it (exact up to
+        # rounding), which saves one pass over the largest tensors.
+        fold = not self.training
+        w0 = self.first.weight
+        bias0: torch.Tensor | None = None
+        if fold:
+            scale0, bias0 = self._bn_affine(0)
+            w0 = w0 * scale0[:, None]
+        per_point = torch.cat([xyz, features], dim=-1) @ w0.t()  # (B, N, W0)
         if self.group_all:
-            c = per_point.shape[-1]
-            h = self.tail(per_point.reshape(b * n, c)).reshape(b, n, -1)
-            return xyz.new_zeros(b, 1, 3), h.amax(dim=1, keepdim=True)
+            h = self._mlp(per_point.reshape(b * n, -1), bias0)
+            return xyz.new_zeros(b, 1, 3), _max_pool(h.reshape(b, n, -1)).unsqueeze(1)
         if grouping is None:
             grouping = self.group(xyz)
         assert grouping is not None
         new_xyz = gather_points(xyz, grouping.centers_idx)  # (B, M, 3)
-        grouped = gather_points(per_point, grouping.neighbours_idx)  # (B, M, K, W0)
-        # Subtract W_xyz @ center: the centred-xyz part of the first layer.
-        shift = new_xyz @ self.first.weight[:, :3].t()  # (B, M, W0)
-        grouped = grouped - shift.unsqueeze(2)
+        grouped = gather_points(per_point, grouping.neighbours_idx)  # (B, M, K, W0), fresh
+        # Add -W_xyz @ center (the centred-xyz part of the first layer). Negating the small
+        # (B, M, W0) term, not the grouped tensor, keeps the backward to one reduction.
+        offset = new_xyz @ w0[:, :3].t().neg()  # (B, M, W0)
+        if bias0 is not None:
+            offset = offset + bias0
+        grouped.add_(offset.unsqueeze(2))
         m, k, c = grouped.shape[1:]
-        h = self.tail(grouped.reshape(b * m * k, c)).reshape(b * m, k, -1)
-        return new_xyz, h.amax(dim=1).reshape(b, m, -1)
+        h = self._mlp(grouped.reshape(b * m * k, c), None if bias0 is None else 0.0)
+        return new_xyz, _max_pool(h.reshape(b * m, k, -1)).reshape(b, m, -1)
+
+    def _bn_affine(self, i: int) -> tuple[torch.Tensor, torch.Tensor]:
+        """(scale, bias) of BatchNorm ``i`` with its running statistics."""
+        bn = cast(nn.BatchNorm1d, self.norms[i])
+        assert bn.running_var is not None and bn.running_mean is not None
+        scale = bn.weight * torch.rsqrt(bn.running_var + bn.eps)
+        return scale, bn.bias - bn.running_mean * scale
+
+    def _mlp(self, h: torch.Tensor, bias0: torch.Tensor | float | None) -> torch.Tensor:
+        """Rows after the first linear -> BN + ReLU, then the remaining Linear + BN + ReLU.
+
+        ``bias0`` is None in training mode (BatchNorm layers run), else the folded bias of
+        BatchNorm 0 still to add (0.0 when the caller already added it).
+        """
+        if bias0 is None:
+            h = cast(nn.BatchNorm1d, self.norms[0])(h).relu_()
+            for lin, bn in zip(self.linears, list(self.norms)[1:], strict=True):
+                h = bn(lin(h)).relu_()
+            return h
+        h = (h + bias0 if isinstance(bias0, torch.Tensor) else h).relu_()
+        for i, lin in enumerate(self.linears, start=1):
+            scale, bias = self._bn_affine(i)
+            weight = cast(nn.Linear, lin).weight * scale[:, None]
+            h = torch.addmm(bias, h, weight.t()).relu_()
+        return h
+
+
+def _max_pool(h: torch.Tensor) -> torch.Tensor:
+    """Max over dim 1 of (R, K, C). ``max`` when a gradient is needed (its backward is a scatter,
+    much cheaper than ``amax``'s mask), ``amax`` otherwise (faster forward)."""
+    if h.requires_grad:
+        return h.max(dim=1).values
+    return h.amax(dim=1)
 
 
 class PointNet2(nn.Module):
@@ -267,7 +307,7 @@ class PointNet2(nn.Module):
     @property
     def min_points(self) -> int:
         """Smallest number of input points the SA stack accepts."""
-        return self.sa[0].npoint or 1
+        return cast(SetAbstraction, self.sa[0]).npoint or 1
 
     def group(self, xyz: torch.Tensor) -> list[Grouping | None]:
         """FPS / ball-query indices of every SA layer for the clouds ``xyz``.
@@ -280,7 +320,7 @@ class PointNet2(nn.Module):
         """
         out: list[Grouping | None] = []
         for layer in self.sa:
-            g = layer.group(xyz)
+            g = cast(SetAbstraction, layer).group(xyz)
             out.append(g)
             if g is not None:
                 xyz = gather_points(xyz, g.centers_idx)
