@@ -22,7 +22,7 @@ solimp: [0.8, 0.99, 0.01, 0.5, 2.0]  # calibrated on the ACRONYM mug (experiment
 margin: 0.0
 multiccd: true
 hand_armature: 100.0
-track_gain: 50.0
+control_every: 5
 finger_kp: 2000.0
 finger_kv: 20.0
 finger_armature: 0.01

@@ -26,12 +26,20 @@ DATA = HERE.parents[1] / ".." / "shared" / "data" / "acronym"
 def main() -> None:
     name, overrides = sys.argv[1], sys.argv[2:]
     h5 = next((DATA / "grasps").glob("*.h5"))
-    base = [f"acronym_h5={h5}", f"mesh_root={DATA / 'meshes'}", "num_grasps=400", "seed=0", "progress=false"]
+    base = [
+        f"acronym_h5={h5}",
+        f"mesh_root={DATA / 'meshes'}",
+        "num_grasps=400",
+        "seed=0",
+        "progress=false",
+    ]
     from hydra.core.config_store import ConfigStore
 
     register_configs(ConfigStore.instance())
     with initialize_config_module("cgs.conf", version_base="1.3"):
-        cfg = compose("simcheck", overrides=[*base, *overrides, f"out={HERE / 'runs' / (name + '.json')}"])
+        cfg = compose(
+            "simcheck", overrides=[*base, *overrides, f"out={HERE / 'runs' / (name + '.json')}"]
+        )
     rep = run(cfg)
     bins = rep["by_width"]
     row = {
@@ -42,8 +50,14 @@ def main() -> None:
         "agreement": round(rep["agreement"], 3),
         "tpr": round(rep["tpr"], 3),
         "tnr": round(rep["tnr"], 3),
-        **{f"agree_{k}": (round(v["agreement"], 3) if v["agreement"] is not None else "") for k, v in bins.items()},
-        **{f"simheld_{k}": (round(v["sim_held"], 3) if v["sim_held"] is not None else "") for k, v in bins.items()},
+        **{
+            f"agree_{k}": (round(v["agreement"], 3) if v["agreement"] is not None else "")
+            for k, v in bins.items()
+        },
+        **{
+            f"simheld_{k}": (round(v["sim_held"], 3) if v["sim_held"] is not None else "")
+            for k, v in bins.items()
+        },
         "grasps_per_s": round(rep["grasps_per_s"], 1),
         "outcomes": json.dumps(rep["outcomes"]),
         "overrides": " ".join(overrides),

@@ -11,6 +11,7 @@ the labels are never an input to the simulator).
 
 from __future__ import annotations
 
+import itertools
 import json
 import time
 from pathlib import Path
@@ -146,7 +147,7 @@ def agreement_report(
     }
     if width is not None:
         bins = {}
-        for lo, hi in zip(WIDTH_BINS[:-1], WIDTH_BINS[1:], strict=True):
+        for lo, hi in itertools.pairwise(WIDTH_BINS):
             sel = (width >= lo) & (width < hi)
             key = f"{lo * 100:g}-{hi * 100:g}cm" if np.isfinite(hi) else f">={lo * 100:g}cm"
             n = int(sel.sum())

@@ -113,7 +113,9 @@ class SimConfig:
         multiccd: several contact points per convex pair (flat pad on a flat face).
         hand_armature: armature of the hand's motion joints; the hand is velocity-driven, and a
             large armature keeps contact forces from deflecting it within a step.
-        track_gain: 1/s, position feedback added to the hand's commanded joint velocity.
+        control_every: physics steps per control update (finger ramp target and hand joint
+            velocity); the hand moves at a constant velocity over each such chunk, landing on the
+            motion profile at its end. Fewer Python calls per simulated second.
         finger_kp: N/m, stiffness of the finger position servo (finger compliance).
         finger_kv: N s/m, damping of the finger servo.
         finger_armature: kg, armature of the finger slide joints.
@@ -161,7 +163,7 @@ class SimConfig:
     margin: float = 0.0
     multiccd: bool = True
     hand_armature: float = 100.0
-    track_gain: float = 50.0
+    control_every: int = 5
     finger_kp: float = 2000.0
     finger_kv: float = 20.0
     finger_armature: float = 0.01
@@ -222,7 +224,6 @@ class SimConfig:
             "margin",
             "initial_penetration",
             "min_gap",
-            "track_gain",
             "pose_noise_m",
             "pose_noise_rad",
             "finger_friction_scale",
@@ -249,7 +250,7 @@ class SimConfig:
             raise ValueError(
                 f"SimConfig.criterion: expected one of {CRITERIA}, got {self.criterion!r}"
             )
-        for k in ("iterations", "ls_iterations", "check_every", "max_steps"):
+        for k in ("iterations", "ls_iterations", "check_every", "max_steps", "control_every"):
             if int(getattr(self, k)) < 1:
                 raise ValueError(f"SimConfig.{k}: expected an integer >= 1, got {getattr(self, k)}")
         for k in ("noslip_iterations", "grace_steps"):

@@ -143,21 +143,27 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
     p0 = d.qpos[sm.obj_qpos : sm.obj_qpos + 3].copy()
     q0 = d.qpos[sm.obj_qpos + 3 : sm.obj_qpos + 7].copy()
     sq, sv = sm.shake_qpos, sm.shake_qvel
-    k = cfg.track_gain
+    sub = cfg.control_every
+    check = max(1, cfg.check_every // sub)  # control chunks between checks
 
-    def step_hand(qdes: np.ndarray, vdes: np.ndarray) -> None:
-        d.qvel[sv] = vdes + k * (qdes - d.qpos[sq])
-        mujoco.mj_step(m, d)
+    def step_hand(q_end: np.ndarray, n: int) -> None:
+        # Constant hand velocity over the chunk that lands exactly on q_end (the large armature
+        # keeps it constant against contact forces).
+        d.qvel[sv] = (q_end - d.qpos[sq]) / (n * dt)
+        mujoco.mj_step(m, d, n)
 
     zeros = np.zeros(len(sq))
     # --- closing
     n_close = math.ceil(cfg.closing_duration / dt)
     ramp = cfg.closing_speed * dt
-    for i in range(n_close):
-        d.ctrl[:] = min(sm.travel, (i + 1) * ramp)
-        step_hand(zeros, zeros)
-        steps += 1
-        if i % cfg.check_every == 0:
+    c = 0
+    while steps < n_close:
+        n = min(sub, n_close - steps)
+        d.ctrl[:] = min(sm.travel, (steps + n) * ramp)
+        step_hand(zeros, n)
+        steps += n
+        c += 1
+        if c % check == 0:
             if _unstable(sm, cfg):
                 out["outcome"] = float(Outcome.UNSTABLE)
                 out["steps"] = steps
@@ -196,24 +202,22 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
     fails = 0
     dropped = False
     qdes = zeros.copy()
-    vdes = zeros.copy()
-    for j, n in schedule:
+    for j, n_phase in schedule:
         if dropped:
             break
         ph = cfg.shake[j] if j >= 0 else None
         w = 2.0 * math.pi * ph.frequency if ph is not None else 0.0
-        for i in range(n):
+        done, c = 0, 0
+        while done < n_phase and steps < cfg.max_steps:
+            n = min(sub, n_phase - done, cfg.max_steps - steps)
+            done += n
+            qdes[:] = 0.0
             if ph is not None:
-                t = (i + 1) * dt
-                qdes[:] = 0.0
-                vdes[:] = 0.0
-                qdes[j] = 0.5 * ph.amplitude * (1.0 - math.cos(w * t))
-                vdes[j] = 0.5 * ph.amplitude * w * math.sin(w * t)
-            step_hand(qdes, vdes)
-            steps += 1
-            if steps >= cfg.max_steps:
-                break
-            if i % cfg.check_every == 0:
+                qdes[j] = 0.5 * ph.amplitude * (1.0 - math.cos(w * done * dt))
+            step_hand(qdes, n)
+            steps += n
+            c += 1
+            if c % check == 0:
                 if _unstable(sm, cfg):
                     out["outcome"] = float(Outcome.UNSTABLE)
                     out["steps"] = steps
