@@ -243,7 +243,7 @@ class LabelConfig:
     workers: int = 1
     seed: int = 0
     geometric_friction: float = 0.4
-    geometric_max_com_dist: float = 0.04
+    geometric_max_com_dist: float = 0.08
 
     def __post_init__(self) -> None:
         _choice("label", "method", self.method, ("sim", "geometric"))
