@@ -111,7 +111,7 @@ def test_bad_config_values_are_refused(geo_store: Path) -> None:
         match=r"data.mode: expected one of \['vcgs', 'graspnet', 'tai', 'evaluator'\], got 'pointnet'",
     ):
         CongDataModule(path=str(geo_store), mode="pointnet")
-    with pytest.raises(ValueError, match="data.batch_size: expected > 0"):
+    with pytest.raises(ValueError, match=r"data\.batch_size: expected > 0"):
         CongDataModule(path=str(geo_store), batch_size=0)
 
 
@@ -140,5 +140,5 @@ def test_generate_config_composes_and_validates(hydra_ctx) -> None:
         compose("generate", overrides=["objects=acronym", "objects.root=/data/acr"])
     )
     assert acr.objects.kind == "acronym" and acr.objects.root == "/data/acr"
-    with pytest.raises(ValueError, match="cong.radius_ref"):
+    with pytest.raises(ValueError, match=r"cong\.radius_ref"):
         to_generate_config(compose("generate", overrides=["cong.radius_ref=quarter"]))

@@ -158,7 +158,7 @@ def test_mesh_dir_loads_formats_and_rejects_bad_meshes(
         0.06, abs=1e-6
     )
     assert s.load(5).mesh.extents.max() == pytest.approx(0.06, abs=1e-3)
-    with pytest.raises(ObjectLoadError, match="degenerate|no triangle|cannot load"):
+    with pytest.raises(ObjectLoadError, match=r"degenerate|no triangle|cannot load"):
         s.load(3)
     # A 1 m flat sheet at scale 1: fine size-wise at 0.001, but zero-thickness sheets are usable;
     # at scale 10 it is 10 m: rejected as a unit mistake.

@@ -165,7 +165,7 @@ def test_acronym_labels_are_imported_not_simulated(tmp_path: Path) -> None:
     trimesh.creation.box((0.03, 0.05, 0.07)).export(root / "meshes" / "b.obj")
     rng = np.random.default_rng(0)
     g = np.tile(np.eye(4), (40, 1, 1))
-    g[:, :3, 3] = [0, 0, -0.089085] + rng.normal(0, 0.003, (40, 3))  # centred on the box
+    g[:, :3, 3] = np.array([0, 0, -0.089085]) + rng.normal(0, 0.003, (40, 3))  # centred on the box
     labels = np.arange(40) % 2
     write_acronym_h5(root / "grasps" / "B_b_1.h5", g, labels, "meshes/b.obj", scale=1.0)
     cfg = dataclasses.replace(

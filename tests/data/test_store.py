@@ -118,6 +118,6 @@ def test_incomplete_store_is_refused_with_the_fix(tmp_path: Path) -> None:
         synthetic_record(0, rng, views=1, areas_per_view=2, grasps=10, positives_per_area=2),
         "train",
     )
-    with pytest.raises(StoreFormatError, match="incomplete.*run the same"):
+    with pytest.raises(StoreFormatError, match=r"incomplete.*run the same"):
         CongStore(tmp_path / "s.zarr")
     assert len(CongStore(tmp_path / "s.zarr", allow_incomplete=True)) == 2
