@@ -47,7 +47,7 @@ _NAN = float("nan")
 
 def _quat_angle(q1: np.ndarray, q2: np.ndarray) -> float:
     dot = abs(float(np.dot(q1, q2)) / (np.linalg.norm(q1) * np.linalg.norm(q2)))
-    return 2.0 * math.acos(min(1.0, dot))
+    return 2.0 * math.acos(min(1.0, float(dot)))
 
 
 def _rel_pose(sm: SceneModel) -> tuple[np.ndarray, np.ndarray]:
@@ -137,7 +137,11 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
     dt = cfg.timestep
     steps = 0
     gdir = np.asarray(cfg.gravity_dir_obj, float)
-    gvec = cfg.gravity * gdir / max(np.linalg.norm(gdir), 1e-12) if cfg.gravity > 0 else np.zeros(3)
+    gvec = (
+        cfg.gravity * gdir / max(float(np.linalg.norm(gdir)), 1e-12)
+        if cfg.gravity > 0
+        else np.zeros(3)
+    )
     if cfg.gravity_during_closing:
         m.opt.gravity[:] = gvec
     p0 = d.qpos[sm.obj_qpos : sm.obj_qpos + 3].copy()
@@ -196,8 +200,8 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
     schedule: list[tuple[int, int]] = []
     if cfg.gravity > 0:
         schedule.append((-1, math.ceil(cfg.gravity_duration / dt)))
-    for j, ph in enumerate(cfg.shake):
-        schedule.append((j, math.ceil(ph.duration / dt)))
+    for j, phase in enumerate(cfg.shake):
+        schedule.append((j, math.ceil(phase.duration / dt)))
     m.opt.gravity[:] = gvec
     fails = 0
     dropped = False

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import traceback
+from collections.abc import Iterator
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -195,6 +196,7 @@ def evaluate_grasps(
 
         bar = tqdm(total=n, desc=f"shake {obj.name}", unit="grasp", leave=False)
     workers = min(int(workers), len(chunks))
+    results: Iterator[tuple[np.ndarray, list[dict[str, float]], list[str]]]
     if workers == 1:
         _init_worker(obj, cfg, spec)
         results = map(_run_chunk, chunks)

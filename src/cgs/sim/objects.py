@@ -383,6 +383,7 @@ def decompose_mesh(
         hulls = [np.asarray(mesh.convex_hull.vertices, float)]
     folder.mkdir(parents=True, exist_ok=True)
     tmp = folder / f".{key}.{os.getpid()}.tmp.npz"
-    np.savez(tmp, n=len(hulls), **{f"h{i}": h for i, h in enumerate(hulls)})
+    arrays: dict[str, Any] = {f"h{i}": h for i, h in enumerate(hulls)}
+    np.savez(tmp, n=np.array(len(hulls)), **arrays)
     tmp.replace(path)
     return hulls, key

@@ -1,0 +1,162 @@
+"""Bad inputs raise clear errors before simulating; the config validates; the CoACD cache hits."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+from hydra import compose, initialize_config_module
+from hydra.core.config_store import ConfigStore
+from hydra.core.global_hydra import GlobalHydra
+from omegaconf import OmegaConf
+
+import cgs.sim.objects as objects_mod
+from cgs.sim import Primitive, SimConfig, SimObject, evaluate_grasps, load_sim_config
+from cgs.sim.config import register_configs
+from cgs.sim.scenes import box_object, box_side_grasps
+
+CFG = load_sim_config("acronym")
+
+
+def test_nan_pose_is_rejected_with_the_argument_name() -> None:
+    g = box_side_grasps(2)
+    g[1, 0, 3] = np.nan
+    with pytest.raises(ValueError, match="grasps_obj"):
+        evaluate_grasps(box_object(), g, CFG, workers=1, progress=False)
+
+
+def test_non_rigid_pose_is_rejected() -> None:
+    g = box_side_grasps(2)
+    g[0, :3, :3] *= 1.5
+    with pytest.raises(ValueError, match=r"grasps_obj: expected rigid"):
+        evaluate_grasps(box_object(), g, CFG, workers=1, progress=False)
+
+
+def test_wrong_pose_shape_is_rejected() -> None:
+    with pytest.raises(ValueError, match=r"grasps_obj: expected \(G, 4, 4\)"):
+        evaluate_grasps(box_object(), np.zeros((3, 3, 4)), CFG, workers=1, progress=False)
+
+
+def test_zero_mass_is_rejected() -> None:
+    with pytest.raises(ValueError, match="mass must be a finite number > 0"):
+        SimObject.from_primitives([Primitive("box", (0.01, 0.01, 0.01))], "b", mass=0.0)
+
+
+def test_bad_primitive_is_rejected() -> None:
+    with pytest.raises(ValueError, match=r"Primitive\.kind"):
+        Primitive("cone", (0.01,))
+    with pytest.raises(ValueError, match=r"expected 3 positive numbers"):
+        Primitive("box", (0.01, 0.01))
+
+
+def test_empty_mesh_is_rejected(tmp_path) -> None:
+    with pytest.raises(ValueError, match="the mesh is empty"):
+        SimObject.from_mesh(trimesh.Trimesh(), "empty", cache_dir=tmp_path)
+
+
+def test_huge_mesh_is_rejected(tmp_path) -> None:
+    big = trimesh.creation.box((300.0, 100.0, 100.0))  # millimetres passed as metres
+    with pytest.raises(ValueError, match="exceeds"):
+        SimObject.from_mesh(big, "big", cache_dir=tmp_path)
+
+
+def test_open_mesh_is_rejected_unless_allowed(tmp_path) -> None:
+    box = trimesh.creation.box((0.04, 0.04, 0.04))
+    open_box = trimesh.Trimesh(box.vertices, box.faces[:-2])
+    with pytest.raises(ValueError, match="not watertight"):
+        SimObject.from_mesh(open_box, "open", cache_dir=tmp_path)
+
+
+def test_decomposition_is_cached_by_mesh_hash(tmp_path, monkeypatch) -> None:
+    import coacd
+
+    calls = []
+
+    def fake_coacd(mesh, **kw):  # two halves of the box, as CoACD would return parts
+        calls.append(kw)
+        v = np.asarray(mesh.vertices)
+        lo, hi = v.min(0), v.max(0)
+        mid = (lo + hi) / 2
+        a = trimesh.creation.box(bounds=[lo, [mid[0], hi[1], hi[2]]])
+        b = trimesh.creation.box(bounds=[[mid[0], lo[1], lo[2]], hi])
+        return [(a.vertices, a.faces), (b.vertices, b.faces)]
+
+    monkeypatch.setattr(coacd, "run_coacd", fake_coacd)
+    mesh = trimesh.creation.box((0.04, 0.06, 0.1))
+    o1 = SimObject.from_mesh(mesh, "box", mass=0.05, cache_dir=tmp_path)
+    assert len(calls) == 1 and len(o1.parts) == 2
+    assert (tmp_path / f"{o1.mesh_hash}.npz").is_file()
+
+    def must_not_run(*a, **k):
+        raise AssertionError("CoACD ran again on a cached mesh")
+
+    monkeypatch.setattr(coacd, "run_coacd", must_not_run)
+    o2 = SimObject.from_mesh(mesh.copy(), "box again", mass=0.05, cache_dir=tmp_path)
+    assert o2.mesh_hash == o1.mesh_hash
+    for p, q in zip(o1.parts, o2.parts, strict=True):
+        np.testing.assert_array_equal(p, q)
+    # other decomposition options are another cache entry
+    monkeypatch.setattr(coacd, "run_coacd", fake_coacd)
+    o3 = SimObject.from_mesh(mesh, "box", mass=0.05, cache_dir=tmp_path, threshold=0.1)
+    assert o3.mesh_hash != o1.mesh_hash and len(calls) == 2
+    # the mesh object simulates
+    g = box_side_grasps(1, seed=0)
+    res = evaluate_grasps(o1, g, CFG, workers=1, progress=False)
+    assert res.outcome[0] == 0
+
+
+def test_unknown_coacd_option_is_rejected(tmp_path) -> None:
+    with pytest.raises(ValueError, match="unknown CoACD options"):
+        SimObject.from_mesh(
+            trimesh.creation.box((0.04, 0.04, 0.04)), "b", cache_dir=tmp_path, thresh=0.1
+        )
+
+
+def test_real_coacd_on_a_box(tmp_path) -> None:
+    mesh = trimesh.creation.box((0.04, 0.06, 0.1))
+    obj = SimObject.from_mesh(
+        mesh, "box", mass=0.05, cache_dir=tmp_path, resolution=500, preprocess_resolution=20
+    )
+    assert len(obj.parts) >= 1
+    assert objects_mod.default_cache_dir().name == "coacd"
+
+
+def test_config_validation_messages() -> None:
+    with pytest.raises(ValueError, match=r"SimConfig.timestep: expected a finite number > 0"):
+        load_sim_config("paper", timestep=0.0)
+    with pytest.raises(ValueError, match=r"SimConfig.condim"):
+        load_sim_config("paper", condim=2)
+    with pytest.raises(ValueError, match=r"unknown keys \['closing_sped'\]"):
+        load_sim_config("paper", closing_sped=0.1)
+    with pytest.raises(ValueError, match="unknown preset 'nope'"):
+        load_sim_config("nope")
+    with pytest.raises(ValueError, match=r"ShakePhase\.kind"):
+        load_sim_config("paper", shake=[{"kind": "wobble"}])
+    with pytest.raises(ValueError, match="max_steps"):
+        load_sim_config("paper", max_steps=10)
+
+
+def test_presets_differ_as_the_issue_says() -> None:
+    paper, acronym = load_sim_config("paper"), load_sim_config("acronym")
+    assert paper.gravity > 0 and acronym.gravity == 0
+    assert acronym.criterion == "both_fingers"
+    lin, ang = acronym.shake
+    assert lin.kind == "linear" and lin.axis == [0.0, 0.0, 1.0]  # along the approach axis
+    assert ang.kind == "angular" and ang.axis == [1.0, 0.0, 0.0]  # parallel to the finger joints
+    assert [p.kind for p in paper.shake] == ["linear", "angular"]
+
+
+def test_hydra_type_checks_the_presets() -> None:
+    register_configs(ConfigStore.instance())
+    GlobalHydra.instance().clear()
+    with initialize_config_module("cgs.conf", version_base="1.3"):
+        for preset in ("paper", "acronym"):
+            cfg = compose("simcheck", overrides=[f"sim={preset}"])
+            sim = OmegaConf.to_object(cfg.sim)
+            assert isinstance(sim, SimConfig) and sim.name == preset
+            assert sim == load_sim_config(preset)
+        with pytest.raises(Exception, match="closing_sped"):
+            compose("simcheck", overrides=["sim.closing_sped=1"])
+        with pytest.raises(Exception, match="timestep"):
+            compose("simcheck", overrides=["sim.timestep=fast"])
+    GlobalHydra.instance().clear()
