@@ -12,9 +12,11 @@ CPU notes. Every shared MLP runs as one GEMM over the flattened ``(rows, channel
 ``(B, C, M, K)`` but avoids layout changes. The first linear layer of each SA MLP is applied to
 the N input points *before* grouping: ``W [x_j - c, f_j] = W [x_j, f_j] - W_xyz c``, so it costs
 ``N`` rows instead of ``M * K`` (exactly the same result; BatchNorm still sees grouped rows).
-FPS / ball-query indices depend only on xyz, so :meth:`PointNet2.group` can be run once and the
-result shared by many clouds that have the same points but different features (sampling many
-latents on one cloud).
+In eval mode each BatchNorm is folded into the linear layer before it (one fused ``addmm`` +
+in-place ReLU per layer). FPS / ball-query indices depend only on xyz, so
+:meth:`PointNet2.group` can be run once and the result shared by many clouds that have the same
+points but different features (sampling many latents on one cloud). The time goes into the
+per-neighbour MLPs (about 0.3 GMAC per 1024-point cloud), which are memory-bound on CPU.
 """
 
 from __future__ import annotations
