@@ -53,7 +53,9 @@ def _outputs(model: L.LightningModule, batch: dict) -> list[torch.Tensor]:
     model.eval()
     with torch.no_grad():
         if isinstance(model, GraspEvaluatorModule):
-            return [model(batch["points"], batch["grasps"])]
+            scores = model.score(batch["points"][0], batch["grasps"], chunk_size=3)
+            assert scores.shape == (len(batch["grasps"]),)
+            return [model(batch["points"], batch["grasps"]), scores]
         out = model(batch["points"], batch["features"], batch["grasps"])
         gen = torch.Generator().manual_seed(0)
         sampled = model.sample(batch["points"][0], batch["features"][0], 5, generator=gen)

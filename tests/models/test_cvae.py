@@ -159,3 +159,20 @@ def test_bf16_autocast_keeps_poses_and_loss_in_float32() -> None:
     terms["loss"].backward()
     rot = out["grasps"][:, :3, :3].detach()
     torch.testing.assert_close(torch.linalg.det(rot), torch.ones(4))
+
+
+def test_training_reduces_the_reconstruction_error() -> None:
+    torch.manual_seed(0)
+    net = GraspCVAE(in_features=1, **SMALL)
+    batch = cvae_batch(8, 128, 1)
+    opt = torch.optim.Adam(net.parameters(), lr=1e-3)
+    recon = []
+    for _ in range(60):
+        out = net(batch["points"], batch["features"], batch["grasps"])
+        terms = net.loss(out, batch["grasps"])
+        opt.zero_grad()
+        terms["loss"].backward()
+        opt.step()
+        recon.append(terms["recon"].item())
+    late = sum(recon[-5:]) / 5
+    assert late < 0.6 * recon[0], (recon[0], late)
