@@ -10,16 +10,12 @@ import torch
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 __all__ = [
-    "BACKBONE_KEYS",
     "LinearDecay",
     "OptimMixin",
     "check_optim_args",
     "plain_hparams",
     "to_plain",
 ]
-
-BACKBONE_KEYS = ("sa_npoints", "sa_radii", "sa_nsamples", "sa_mlps", "fc_dims")
-"""Constructor arguments that describe the PointNet++ layout."""
 
 
 def to_plain(value: Any) -> Any:

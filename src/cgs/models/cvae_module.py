@@ -7,6 +7,7 @@ positive grasp per example in the frame of ``points``. Only these keys are read.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Sequence
 from typing import Any
 
@@ -26,6 +27,9 @@ __all__ = ["CVAE_INPUT_MODES", "GraspCVAEModule"]
 
 CVAE_INPUT_MODES: tuple[str, ...] = ("vcgs", "graspnet", "tai")
 """Data modes a CVAE trains on: the flagged cloud, the whole cloud, the target points only."""
+
+_NET_ARGS = tuple(inspect.signature(GraspCVAE.__init__).parameters)[1:]
+"""The module's arguments that are passed on to the network."""
 
 
 class GraspCVAEModule(OptimMixin):
@@ -83,19 +87,7 @@ class GraspCVAEModule(OptimMixin):
             raise ValueError(f"kl_weight: expected >= 0, got {kl_weight}")
         check_optim_args(lr, betas, constant_epochs, decay_epochs)
         self.save_hyperparameters(hp)
-        self.net = GraspCVAE(
-            in_features=hp["in_features"],
-            latent_size=hp["latent_size"],
-            grasp_encoding=hp["grasp_encoding"],
-            latent_prior=hp["latent_prior"],
-            center_input=hp["center_input"],
-            gripper=hp["gripper"],
-            sa_npoints=hp["sa_npoints"],
-            sa_radii=hp["sa_radii"],
-            sa_nsamples=hp["sa_nsamples"],
-            sa_mlps=hp["sa_mlps"],
-            fc_dims=hp["fc_dims"],
-        )
+        self.net = GraspCVAE(**{k: hp[k] for k in _NET_ARGS})
 
     @property
     def input_mode(self) -> str:

@@ -7,6 +7,7 @@ are read.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Sequence
 from typing import Any
 
@@ -26,6 +27,9 @@ __all__ = ["EVALUATOR_INPUT_MODES", "GraspEvaluatorModule"]
 
 EVALUATOR_INPUT_MODES: tuple[str, ...] = ("evaluator",)
 """Data modes an evaluator trains on."""
+
+_NET_ARGS = tuple(inspect.signature(GraspEvaluator.__init__).parameters)[1:]
+"""The module's arguments that are passed on to the network."""
 
 
 class GraspEvaluatorModule(OptimMixin):
@@ -71,15 +75,7 @@ class GraspEvaluatorModule(OptimMixin):
             )
         check_optim_args(lr, betas, constant_epochs, decay_epochs)
         self.save_hyperparameters(hp)
-        self.net = GraspEvaluator(
-            center_input=hp["center_input"],
-            gripper=hp["gripper"],
-            sa_npoints=hp["sa_npoints"],
-            sa_radii=hp["sa_radii"],
-            sa_nsamples=hp["sa_nsamples"],
-            sa_mlps=hp["sa_mlps"],
-            fc_dims=hp["fc_dims"],
-        )
+        self.net = GraspEvaluator(**{k: hp[k] for k in _NET_ARGS})
 
     @property
     def input_mode(self) -> str:
