@@ -212,3 +212,14 @@ def test_the_tiny_store_is_labelled_by_the_simulator(tiny_store: Path) -> None:
     } == {True}
     og = s.object_grasps(0)
     assert set(np.unique(og["outcome"])) <= {0, 1, 2, 3, 4}
+
+
+def test_array_jobs_then_one_merge_give_the_same_store(tmp_path: Path, reference: Path) -> None:
+    path = tmp_path / "s.zarr"
+    for j in range(2):
+        part = generate(_cfg(path, num_jobs=2, job_index=j, merge=False))
+        assert part["objects_assigned"] == 2 and part["shards_generated_this_run"] == 2
+    assert not (path / "zarr.json").exists()
+    summary = generate(_cfg(path))
+    assert summary["shards_generated_this_run"] == 0
+    _same(path, reference)

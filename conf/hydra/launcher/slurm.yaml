@@ -1,8 +1,10 @@
-# The same generation command on a SLURM cluster, one job per shard range (needs the optional
-# `cluster` extra: pip install 'cgs[cluster]', i.e. hydra-submitit-launcher). Example, 2889
-# objects in 30 jobs of ~97 objects, each job owning its own store, merged by a last run:
+# The same generation command on a SLURM cluster (needs the optional `cluster` extra:
+# pip install 'cgs[cluster]', i.e. hydra-submitit-launcher). A job array where job j makes the
+# shards of objects i % num_jobs == j into one shared store folder, then one plain run merges
+# (and makes whatever a failed job left missing):
 #   python -m cgs.generate -m hydra/launcher=slurm objects=mesh_dir objects.path=/data/meshes \
-#     +shard=range(0,30) ...   (see experiments/data/README.md, "Cluster")
+#       out=/shared/cong workers=16 num_jobs=32 'job_index=range(0,32)' merge=false
+#   python -m cgs.generate objects=mesh_dir objects.path=/data/meshes out=/shared/cong
 # Every field is spelled out, so this file composes without the plugin installed.
 _target_: hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher
 submitit_folder: ${hydra.sweep.dir}/.submitit/%j

@@ -197,7 +197,8 @@ class CongStoreWriter:
             self._truncate()
         else:
             self.path.mkdir(parents=True, exist_ok=True)
-            self.root = zarr.open_group(str(self.path), mode="w")
+            # "a", not "w": "w" would wipe shards already made by array jobs in this folder.
+            self.root = zarr.open_group(str(self.path), mode="a")
             self.counts = {"objects": 0, "grasps": 0, "views": 0, "examples": 0, "positives": 0}
             self.next_object = 0
             comp = BloscCodec(cname="zstd", clevel=store_cfg.clevel, shuffle="shuffle")
