@@ -176,3 +176,12 @@ def test_training_reduces_the_reconstruction_error() -> None:
         recon.append(terms["recon"].item())
     late = sum(recon[-5:]) / 5
     assert late < 0.6 * recon[0], (recon[0], late)
+
+
+def test_float64_inputs_are_cast_to_the_weights_dtype() -> None:
+    net = GraspCVAE(in_features=1, **SMALL).eval()
+    batch = cvae_batch(2, 128, 1)
+    out = net(batch["points"], batch["features"], batch["grasps"])
+    out64 = net(batch["points"].double(), batch["features"].double(), batch["grasps"].double())
+    assert out64["grasps"].dtype == torch.float32
+    torch.testing.assert_close(out64["grasps"], out["grasps"])

@@ -89,3 +89,11 @@ def test_evaluator_learns_a_separable_toy_set() -> None:
     after, pos_after = margin()
     assert pos_after > pos_before + 0.2, (pos_before, pos_after)
     assert after > 0.5 and after > before + 0.4, (before, after)
+
+
+def test_float64_inputs_are_cast_to_the_weights_dtype() -> None:
+    net = GraspEvaluator(**SMALL).eval()
+    batch = evaluator_batch(2, 128)
+    out64 = net(batch["points"].double(), batch["grasps"].double())
+    assert out64.dtype == torch.float32
+    torch.testing.assert_close(out64, net(batch["points"], batch["grasps"]))

@@ -267,6 +267,8 @@ class GraspCVAE(nn.Module):
     def _prepare(
         self, points: torch.Tensor, features: torch.Tensor | None
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        # Inputs in the weights' dtype (float64 clouds from numpy would not mix with them).
+        points = points.to(self.mu_head.weight.dtype)
         feats = check_cloud_batch(points, features, self.in_features)
         if self.center_input:
             pc, centroid = center_cloud(points)

@@ -100,9 +100,11 @@ class GraspEvaluator(nn.Module):
         """
         if points.ndim != 3 or points.shape[-1] != 3:
             raise ValueError(f"points: expected shape (B, N, 3), got {tuple(points.shape)}")
+        points = points.to(self.head.weight.dtype)
+        grasps = grasps.to(points.dtype)
         if self.center_input:
             points, centroid = center_cloud(points)
-            grasps = grasps.to(points.dtype).clone()
+            grasps = grasps.clone()
             grasps[:, :3, 3] = grasps[:, :3, 3] - centroid[:, 0]
         xyz, flags = evaluator_input(points, grasps, self.gripper)
         return self.head(self.backbone(xyz, flags))[:, 0].to(points.dtype)
