@@ -7,8 +7,8 @@ area's grasps are the positives whose center grasp point is within ``d`` of some
 (:func:`cgs.geometry.on_target`). Areas with no grasp are dropped when asked.
 
 :func:`target_areas` computes the same sets as calling :func:`cgs.geometry.ball_neighbourhood`
-and :func:`cgs.geometry.on_target` per area, but pairs every grasp with its cloud neighbours
-within ``d`` once per view, so all ``K`` areas cost one KD-tree query.
+and :func:`cgs.geometry.on_target` per area, but finds every grasp's cloud neighbours within
+``d`` once per view (a KD-tree) and tests all ``K`` areas with one sparse matrix product.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import sparse
 from scipy.spatial import cKDTree
 
 from cgs.geometry import farthest_point_sampling
@@ -77,15 +78,17 @@ def target_areas(
     centres = np.asarray(grasp_centres, np.float64).reshape(-1, 3)
     lists: list[np.ndarray] = []
     if len(centres):
-        nbrs = cKDTree(pts).query_ball_point(centres, r=d * (1 + 1e-9) + 1e-12)
-        g_idx = np.repeat(np.arange(len(centres)), [len(x) for x in nbrs])
-        p_idx = (
-            np.concatenate([np.asarray(x, np.int64) for x in nbrs])
-            if len(g_idx)
-            else np.zeros(0, np.int64)
+        # near[g, j]: cloud point j is within d of grasp g's center point (on_target's tolerance).
+        # A grasp is on area a iff near[g] meets mask[a]: one sparse product for all K areas.
+        pairs = cKDTree(centres).sparse_distance_matrix(
+            cKDTree(pts), d * (1 + 1e-9) + 1e-12, output_type="coo_matrix"
         )
-        for a in range(k):
-            lists.append(np.unique(g_idx[mask[a, p_idx]]))
+        # Use ones, not the distances: a zero distance is a neighbour too.
+        near = sparse.csr_matrix(
+            (np.ones(pairs.nnz, np.float32), (pairs.row, pairs.col)), shape=(len(centres), n)
+        )
+        hits = np.asarray(near @ mask.T.astype(np.float32)).T > 0  # (K, G)
+        lists = [np.flatnonzero(hits[a]) for a in range(k)]
     else:
         lists = [np.zeros(0, np.int64) for _ in range(k)]
     keep = np.array([len(x) > 0 for x in lists]) if drop_empty else np.ones(k, bool)
