@@ -98,7 +98,8 @@ def _ring_of_boxes(
 ) -> list[Part]:
     """A wall of ``n`` boxes around z (tilted outward by ``tilt`` rad: a bowl's flank)."""
     parts = []
-    seg = 2 * np.pi * radius / n * 1.15  # overlap so the union is closed
+    # Sized for the widest (top) circle, with overlap, so the union is closed all the way up.
+    seg = 2 * np.pi * (radius + np.sin(tilt) * height + thickness) / n * 1.15
     for k in range(n):
         a = 2 * np.pi * k / n
         radial = np.array([np.cos(a), np.sin(a), 0.0])
