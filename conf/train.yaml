@@ -15,6 +15,10 @@ ckpt_path: null
 # Run the test split after fitting.
 test: false
 
+# The DataModule serves what the model was built for (vcgs | graspnet | tai | evaluator).
+data:
+  mode: ${model.input_mode}
+
 hydra:
   run:
     dir: runs/train/${hydra:runtime.choices.model}/${now:%Y-%m-%d_%H-%M-%S}

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import torch
 from hydra import compose, initialize_config_module
 from hydra.core.global_hydra import GlobalHydra
 from hydra.utils import instantiate
@@ -75,13 +76,9 @@ def test_group_option_composes_and_instantiates(
 ) -> None:
     if group in GLOBAL_GROUPS:
         host = {"preset": "generate"}.get(group, "train")
-        cfg = _compose(
-            host,
-            [f"+{group}={option}", f"data.path={tiny_store}"]
-            if host == "train"
-            else [f"+{group}={option}"],
-        )
-        assert isinstance(cfg, DictConfig)
+        extra = [f"data.path={tiny_store}"] if host == "train" else []
+        cfg = _compose(host, [f"{group}={option}", *extra])
+        assert cfg.hydra.runtime.choices[group] == option
         return
     host = HOST.get(group, "train")
     overrides = [f"{group}={option}"]
@@ -92,6 +89,9 @@ def test_group_option_composes_and_instantiates(
             f"sampler.checkpoint={untrained_checkpoints['vcgs']}",
             f"sampler.evaluator={untrained_checkpoints['evaluator']}",
         ]
+    if group == "trainer" and option == "gpu" and not torch.cuda.is_available():
+        # No GPU here: instantiate the rest of the config on the CPU.
+        overrides += ["trainer.accelerator=cpu", "trainer.precision=32-true"]
     cfg = _resolve_runtime(_compose(host, overrides), tmp_path)
     node = cfg[group]
     if "_target_" in node:
