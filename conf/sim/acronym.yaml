@@ -31,6 +31,7 @@ couple_fingers: true
 closing_speed: 0.05
 closing_force: 20.0
 closing_settle: 0.2
+closing_hold: 0.0
 gravity: 0.0
 gravity_dir_obj: [0.0, 0.0, -1.0]
 gravity_during_closing: false

@@ -39,6 +39,7 @@ def main(argv: list[str] | None = None) -> dict:
     args = ap.parse_args(argv)
     cfg = load_sim_config(args.preset)
     out: dict = {"preset": args.preset, "workers": args.workers, "cpus": os.cpu_count()}
+    out["loadavg_1min_before"] = os.getloadavg()[0]
     rate, summ = _time(box_object(), box_side_grasps(args.grasps, seed=0), cfg, args.workers)
     print(
         f"primitive (box): {rate:.1f} grasps/s over {args.grasps} grasps, success {summ['success_rate']:.2f}"
@@ -64,6 +65,11 @@ def main(argv: list[str] | None = None) -> dict:
         out["num_hulls"] = len(obj.parts)
     else:
         print(f"mesh: skipped, no ACRONYM sample under {DATA.resolve()}")
+    out["loadavg_1min_after"] = os.getloadavg()[0]
+    print(
+        f"load average {out['loadavg_1min_before']:.1f} before, {out['loadavg_1min_after']:.1f} after "
+        "(other processes on these cores slow the figures down)"
+    )
     print(json.dumps(out))
     return out
 

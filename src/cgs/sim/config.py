@@ -125,6 +125,9 @@ class SimConfig:
         closing_speed: m/s, speed of each finger's position ramp.
         closing_force: N, cap on each finger's servo force (the grip force).
         closing_settle: s, extra time after the ramp reaches fully closed.
+        closing_hold: s; when > 0, closing ends early once both finger servos have pushed at
+            the force cap with the fingers still (< 1 mm/s) for this long: the grip cannot change
+            any more, so the rest of the ramp is skipped. 0 always runs the full ramp.
         gravity: m/s^2 magnitude applied after closing (0 = no gravity, ACRONYM's FleX test).
         gravity_dir_obj: (3,) direction of gravity in the object frame.
         gravity_during_closing: apply gravity while closing too (False: the object floats).
@@ -172,6 +175,7 @@ class SimConfig:
     closing_speed: float = 0.05
     closing_force: float = 20.0
     closing_settle: float = 0.2
+    closing_hold: float = 0.0
     gravity: float = 9.81
     gravity_dir_obj: list[float] = field(default_factory=lambda: [0.0, 0.0, -1.0])
     gravity_during_closing: bool = False
@@ -217,6 +221,7 @@ class SimConfig:
             "finger_kv",
             "finger_armature",
             "closing_settle",
+            "closing_hold",
             "gravity",
             "gravity_duration",
             "torsional_friction",

@@ -160,6 +160,8 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
     # --- closing
     n_close = math.ceil(cfg.closing_duration / dt)
     ramp = cfg.closing_speed * dt
+    hold_steps = math.ceil(cfg.closing_hold / dt) if cfg.closing_hold > 0 else 0
+    held_for = 0
     c = 0
     while steps < n_close:
         n = min(sub, n_close - steps)
@@ -173,6 +175,12 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
                 out["steps"] = steps
                 return out
             if _gap(sm) < cfg.min_gap:  # the fingers met: nothing can be between them any more
+                break
+        if hold_steps:
+            saturated = np.all(np.abs(d.actuator_force[:2]) >= 0.999 * cfg.closing_force)
+            still = np.all(np.abs(d.qvel[sm.finger_qvel]) < 1e-3)
+            held_for = held_for + n if (saturated and still) else 0
+            if held_for >= hold_steps:
                 break
     if _unstable(sm, cfg):
         out["outcome"] = float(Outcome.UNSTABLE)

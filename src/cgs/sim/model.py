@@ -166,6 +166,7 @@ class SceneModel:
     shake_qpos: np.ndarray
     shake_qvel: np.ndarray
     finger_qpos: np.ndarray
+    finger_qvel: np.ndarray
     obj_geoms: np.ndarray
     hand_geoms: np.ndarray
     finger_geoms: tuple[int, int]
@@ -207,6 +208,7 @@ def build_model(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> SceneMo
         shake_qpos=np.array([m.jnt_qposadr[j] for j in shake_j], int),
         shake_qvel=np.array([m.jnt_dofadr[j] for j in shake_j], int),
         finger_qpos=np.array([m.jnt_qposadr[j] for j in fj], int),
+        finger_qvel=np.array([m.jnt_dofadr[j] for j in fj], int),
         obj_geoms=np.flatnonzero(geom_body == ob),
         hand_geoms=np.flatnonzero(geom_body != ob),
         finger_geoms=(int(fg[0]), int(fg[1])),
