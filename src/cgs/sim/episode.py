@@ -72,7 +72,7 @@ def _contacts(sm: SceneModel, min_dist: float = math.inf) -> tuple[bool, bool, f
         return False, False, 0.0
     g = d.contact.geom[:n]
     dist = d.contact.dist[:n]
-    is_obj = np.isin(g, sm.obj_geoms)
+    is_obj = sm.is_obj_geom[g]
     hand_obj = is_obj[:, 0] ^ is_obj[:, 1]
     other = np.where(is_obj[:, 0], g[:, 1], g[:, 0])
     sel = hand_obj & (dist < min_dist)

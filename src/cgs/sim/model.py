@@ -168,6 +168,7 @@ class SceneModel:
     finger_qpos: np.ndarray
     finger_qvel: np.ndarray
     obj_geoms: np.ndarray
+    is_obj_geom: np.ndarray
     hand_geoms: np.ndarray
     finger_geoms: tuple[int, int]
     travel: float
@@ -210,6 +211,7 @@ def build_model(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> SceneMo
         finger_qpos=np.array([m.jnt_qposadr[j] for j in fj], int),
         finger_qvel=np.array([m.jnt_dofadr[j] for j in fj], int),
         obj_geoms=np.flatnonzero(geom_body == ob),
+        is_obj_geom=geom_body == ob,
         hand_geoms=np.flatnonzero(geom_body != ob),
         finger_geoms=(int(fg[0]), int(fg[1])),
         travel=gripper.max_opening / 2,
