@@ -42,7 +42,10 @@ format: setup ## Apply ruff fixes and formatting
 
 demo: setup ## End to end on the built-in objects: generate a small CONG store, shake-test it, benchmark
 	$(PY) -m cgs.generate preset=tiny out=$(DEMO_DIR)/store
-	$(PY) -m cgs.benchmark store=$(DEMO_DIR)/store out=$(DEMO_DIR)/benchmark
+	rm -rf $(DEMO_DIR)/benchmark
+	$(PY) -m cgs.benchmark -m store=$(DEMO_DIR)/store sampler=antipodal,antipodal_free \
+		budget=100,1000 hydra.sweep.dir=$(DEMO_DIR)/benchmark progress=false
+	$(PY) -m cgs.report $(DEMO_DIR)/benchmark
 
 bench-sim: setup ## Shake-test throughput (grasps/s) on a primitive and on the ACRONYM mug
 	$(PY) -m cgs.sim.bench

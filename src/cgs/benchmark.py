@@ -145,6 +145,11 @@ def _plot(path: Path, metrics: dict[str, Any], rows: list[dict[str, Any]]) -> No
 def main(cfg: DictConfig) -> float:
     """Hydra entry point; returns success % for sweepers."""
     metrics = run(cfg)
+    print(
+        f"{metrics['sampler']} budget {metrics['budget']}: success {metrics['success_pct']:.1f} % "
+        f"of {metrics['executed']} executed grasps on {metrics['areas']} target areas, kept "
+        f"{metrics['kept_pct']:.1f} %, {1000 * metrics['time_s']:.0f} ms sampling per area"
+    )
     print(json.dumps(metrics, sort_keys=True))
     return float(metrics["success_pct"])
 

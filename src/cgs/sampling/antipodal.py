@@ -62,7 +62,7 @@ class AntipodalSampler:
         self.spec: GripperSpec = get_gripper(gripper)
         self.use_target = bool(use_target)
         self.uses_target = self.use_target
-        self.name = "antipodal_target" if self.use_target else "antipodal"
+        self.name = "antipodal" if self.use_target else "antipodal_free"
         if tube_radius <= 0:
             raise ValueError(f"tube_radius: expected > 0, got {tube_radius}")
         lo, hi = depth_range
