@@ -106,3 +106,27 @@ def test_empty_batch_and_single_pose() -> None:
     assert len(r0) == 0
     r1 = evaluate_grasps(box_object(), good_box_grasp(), cfg, workers=2, progress=False)
     assert len(r1) == 1
+
+
+def test_a_failing_trial_is_unstable_and_the_batch_goes_on(monkeypatch) -> None:
+    import cgs.sim.evaluate as ev
+
+    real = ev.run_trial
+    calls = {"n": 0}
+
+    def flaky(sm, T, cfg):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise FloatingPointError("simulated blow-up")
+        return real(sm, T, cfg)
+
+    monkeypatch.setattr(ev, "run_trial", flaky)
+    g = np.stack([good_box_grasp()] * 3)
+    res = evaluate_grasps(box_object(), g, load_sim_config("acronym"), workers=1, progress=False)
+    assert res.outcome.tolist() == [Outcome.SUCCESS, Outcome.UNSTABLE, Outcome.SUCCESS]
+
+
+def test_exploding_state_is_unstable() -> None:
+    cfg = load_sim_config("acronym", max_speed=1e-9)  # any motion at all counts as exploding
+    res = evaluate_grasps(box_object(), good_box_grasp()[None], cfg, workers=1, progress=False)
+    assert res.outcome[0] == Outcome.UNSTABLE
