@@ -16,7 +16,9 @@ val_split: val
 test_split: test
 evaluator_mix: [0.3, 0.4, 0.3]   # positives, hard negatives, simulated negatives
 in_memory: false
+index_in_memory: false   # true: ~1.5x faster random reads, 20 B/example of RAM
 shuffle: true
 pin_memory: false
+index_in_memory: false   # true: ~1.5x faster random reads, 20 B/example of RAM
 persistent_workers: true
 drop_last: false

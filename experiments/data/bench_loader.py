@@ -22,6 +22,7 @@ def main() -> None:
     ap.add_argument("--modes", default="vcgs,graspnet,tai,evaluator")
     ap.add_argument("--workers", default="0,2")
     ap.add_argument("--split", default="all")
+    ap.add_argument("--index-in-memory", action="store_true")
     args = ap.parse_args()
 
     from cgs.data import CongDataModule
@@ -30,7 +31,12 @@ def main() -> None:
     for mode in args.modes.split(","):
         for nw in (int(w) for w in args.workers.split(",")):
             dm = CongDataModule(
-                path=args.store, mode=mode, batch_size=64, num_workers=nw, train_split=args.split, persistent_workers=False
+                path=args.store,
+                mode=mode,
+                batch_size=64,
+                num_workers=nw,
+                train_split=args.split,
+                persistent_workers=False,
             )
             dm.setup("fit")
             it = iter(dm.train_dataloader())
@@ -43,10 +49,17 @@ def main() -> None:
                     it = iter(dm.train_dataloader())
                     continue
                 n += len(b["points"])
-            row = {"store": args.store, "mode": mode, "num_workers": nw, "examples_per_s": round(n / (time.perf_counter() - t), 1)}
+            row = {
+                "store": args.store,
+                "mode": mode,
+                "num_workers": nw,
+                "examples_per_s": round(n / (time.perf_counter() - t), 1),
+            }
             print(json.dumps(row), flush=True)
             rows.append(row)
-    Path(__file__).with_name("loader.json").write_text(json.dumps(rows, indent=1) + "\n")
+    out = Path(__file__).with_name("loader.json")
+    old = json.loads(out.read_text()) if out.exists() else []
+    out.write_text(json.dumps(old + rows, indent=1) + "\n")
 
 
 if __name__ == "__main__":

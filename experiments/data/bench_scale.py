@@ -63,7 +63,9 @@ def main() -> None:
         w.finish({"summary": {}})
         res["write_seconds"] = round(t_write, 2)
         res["write_examples_per_s"] = round(w.counts["examples"] / t_write, 1)
-    size = int(subprocess.run(["du", "-sb", str(out)], capture_output=True, text=True).stdout.split()[0])
+    size = int(
+        subprocess.run(["du", "-sb", str(out)], capture_output=True, text=True).stdout.split()[0]
+    )
     rss0 = rss_mb()
     store = CongStore(out)
     n = len(store)

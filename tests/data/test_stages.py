@@ -144,3 +144,11 @@ def test_target_areas_match_brute_force(d: float, rmax: float) -> None:
     assert kept.dropped == sum(len(g) == 0 for g in va.grasps)
     assert all(len(g) for g in kept.grasps)
     assert (va.radius <= rmax).all()
+
+
+def test_a_grasp_centred_exactly_on_a_point_is_on_its_area() -> None:
+    pts = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.2, 0.0, 0.0]])
+    centres = np.array([[0.1, 0.0, 0.0], [0.5, 0.0, 0.0]])  # distance 0 to point 1; far away
+    va = target_areas(pts, centres, 3, 1e-9, 0.02, np.random.default_rng(0), drop_empty=False)
+    by_query = {int(q): g.tolist() for q, g in zip(va.query, va.grasps, strict=True)}
+    assert by_query == {0: [], 1: [0], 2: []}

@@ -490,6 +490,8 @@ class DataConfig:
         evaluator_mix: shares of positives, hard negatives (perturbed positives that collide or
             fail) and simulated negatives in evaluator mode (6-DOF GraspNet: 0.3, 0.4, 0.3).
         in_memory: read the whole store into memory first (fast; only for small stores).
+        index_in_memory: keep the per-example index (20 bytes per example) in memory: about
+            1.5x faster random reads; memory then grows with the store (0.29 GB at paper scale).
         shuffle: shuffle the training split every epoch.
         pin_memory: DataLoader pin_memory.
         persistent_workers: keep worker processes between epochs (when ``num_workers`` > 0).
@@ -507,6 +509,7 @@ class DataConfig:
     test_split: str = "test"
     evaluator_mix: list[float] = field(default_factory=lambda: [0.3, 0.4, 0.3])
     in_memory: bool = False
+    index_in_memory: bool = False
     shuffle: bool = True
     pin_memory: bool = False
     persistent_workers: bool = True

@@ -51,6 +51,7 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
         center: centre clouds (see the module docstring).
         evaluator_mix: shares of positives, hard negatives and simulated negatives.
         in_memory: load the store into memory.
+        index_in_memory: keep only the per-example index in memory.
     """
 
     def __init__(
@@ -61,12 +62,14 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
         center: bool = True,
         evaluator_mix: tuple[float, float, float] = (0.3, 0.4, 0.3),
         in_memory: bool = False,
+        index_in_memory: bool = False,
     ) -> None:
         self.path, self.split, self.mode, self.center = path, split, mode, center
+        self.index_in_memory = index_in_memory
         mix = np.asarray(evaluator_mix, float)
         self.mix = mix / mix.sum()
         self.in_memory = in_memory
-        self._store: CongStore | None = CongStore(path, split=split, in_memory=in_memory)
+        self._store: CongStore | None = self._open()
         self._len = len(self._store)
         self.num_points = self._store.num_points
         self._cats: dict[int, list[np.ndarray]] = {}
@@ -75,8 +78,16 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
     def store(self) -> CongStore:
         """The store, opened lazily (each DataLoader worker gets its own after pickling)."""
         if self._store is None:
-            self._store = CongStore(self.path, split=self.split, in_memory=self.in_memory)
+            self._store = self._open()
         return self._store
+
+    def _open(self) -> CongStore:
+        return CongStore(
+            self.path,
+            split=self.split,
+            in_memory=self.in_memory,
+            index_in_memory=self.index_in_memory,
+        )
 
     def __getstate__(self) -> dict[str, Any]:
         d = dict(self.__dict__)
@@ -178,6 +189,7 @@ class CongDataModule(L.LightningDataModule):
                 c.center,
                 (float(m0), float(m1), float(m2)),
                 c.in_memory,
+                c.index_in_memory,
             )
         return self.datasets[split]
 

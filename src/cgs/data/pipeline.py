@@ -549,7 +549,7 @@ def _summary(
         "dropped_empty_areas": int(sum(s.get("dropped_areas", 0) for s in stats)),
         "grasps_per_area_mean": float(gpa.mean()) if len(gpa) else 0.0,
         "grasps_per_area_median": float(np.median(gpa)) if len(gpa) else 0.0,
-        "stage_seconds_cpu": stage,
+        "stage_seconds": stage,
         "generation_seconds_wall": gen_seconds,
         "merge_seconds_wall": merge_seconds,
         "total_seconds_wall": total_seconds,

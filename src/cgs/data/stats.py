@@ -54,8 +54,8 @@ def format_summary(s: dict[str, Any]) -> str:
         f"  views: {s['views']}  target areas (examples): {s['examples']}  dropped empty areas: {s['dropped_empty_areas']}",
         f"  grasps: {s['grasps']} ({s['positive_grasps']} positive, labels: {s['label_method']})"
         f"  grasps per area: mean {s['grasps_per_area_mean']:.1f}, median {s['grasps_per_area_median']:.0f}",
-        "  stage CPU seconds: "
-        + ", ".join(f"{k} {v:.1f}" for k, v in s["stage_seconds_cpu"].items()),
+        "  stage seconds (worker time, summed over objects): "
+        + ", ".join(f"{k} {v:.1f}" for k, v in s["stage_seconds"].items()),
         f"  wall: generation {s['generation_seconds_wall']:.1f} s ({s['objects_per_minute_wall']:.2f} objects/min on"
         f" {s['workers']} workers), merge {s['merge_seconds_wall']:.1f} s, total {s['total_seconds_wall']:.1f} s",
     ]

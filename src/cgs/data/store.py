@@ -345,6 +345,10 @@ class CongStore:
         split: "train", "val", "test" or "all".
         in_memory: read every array into memory first (small stores only).
         cache_blocks: decoded chunks kept per array (bounds memory).
+        index_in_memory: hold the per-example index arrays (view, query, radius, grasp offsets:
+            20 bytes per example, 0.29 GB at the paper's 14.4 M examples, shared by forked
+            DataLoader workers) in memory; halves the reads per example. False keeps memory
+            independent of the store size.
 
     Raises:
         StoreFormatError: the path is not a CONG store of this format version (the message says
@@ -358,6 +362,7 @@ class CongStore:
         in_memory: bool = False,
         cache_blocks: int = 8,
         allow_incomplete: bool = False,
+        index_in_memory: bool = False,
     ) -> None:
         self.path = Path(path)
         if split not in SPLITS:
@@ -395,6 +400,16 @@ class CongStore:
         self._starts = self.example_offsets[objs]
         self._cum = np.concatenate([[0], np.cumsum(lens)]).astype(np.int64)
         self._block = 4096
+        self._index: dict[str, np.ndarray] = {}
+        if index_in_memory and not in_memory:
+            for name in (
+                "examples/view",
+                "examples/grasp_offsets",
+                "examples/query",
+                "examples/radius",
+            ):
+                rows = _rows(name, self.counts)
+                self._index[name] = np.asarray(self._a[name][:rows])
         self._blocks = {
             k: _LRU(cache_blocks)
             for k in (
@@ -425,6 +440,8 @@ class CongStore:
     def _scalar(self, name: str, row: int) -> Any:
         if self.in_memory:
             return self._a[name][row]
+        if name in self._index:
+            return self._index[name][row]
         b = row // self._block
         block = self._blocks[name].get(
             b, lambda: np.asarray(self._a[name][b * self._block : (b + 1) * self._block])
@@ -518,7 +535,15 @@ class CongStore:
             np.asarray(self._a["examples/mask"][e]), count=self.num_points, bitorder="little"
         ).astype(bool)
         points, T = self.view(v)
-        poses = self.object_grasps(obj)["pose"][local]
+        if obj in self._obj_grasps.d or self.in_memory:
+            poses = self.object_grasps(obj)["pose"][local]
+        else:  # one read of just these rows (the chunks holding them), not the whole object
+            rows = int(self.grasp_offsets[obj]) + local
+            poses = (
+                np.asarray(self._a["grasps/pose"].oindex[rows])
+                if len(rows)
+                else np.zeros((0, 4, 4), np.float32)
+            )
         return {
             "points": points,
             "target_mask": mask,
