@@ -30,7 +30,7 @@ finger_friction_scale: 1.0
 couple_fingers: true
 closing_speed: 0.05
 closing_force: 20.0
-closing_settle: 0.2
+closing_settle: 0.4  # after the 0.8 s ramp of the Panda (0.04 m per finger at closing_speed)
 closing_hold: 0.0
 gravity: 0.0
 gravity_dir_obj: [0.0, 0.0, -1.0]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -130,3 +132,38 @@ def test_exploding_state_is_unstable() -> None:
     cfg = load_sim_config("acronym", max_speed=1e-9)  # any motion at all counts as exploding
     res = evaluate_grasps(box_object(), good_box_grasp()[None], cfg, workers=1, progress=False)
     assert res.outcome[0] == Outcome.UNSTABLE
+
+
+def test_a_custom_gripper_from_yaml_works(tmp_path) -> None:
+    import yaml
+
+    import cgs.geometry as geo
+
+    src = yaml.safe_load((Path(geo.__file__).parent / "grippers" / "panda.yaml").read_text())
+    src["name"] = "wide_panda_test"
+    src["max_opening"] = 0.1  # fingers 1 cm further out each
+    for b in src["boxes"]:
+        if b["link"] == "finger_pos":
+            b["min"][0] += 0.01
+            b["max"][0] += 0.01
+        elif b["link"] == "finger_neg":
+            b["min"][0] -= 0.01
+            b["max"][0] -= 0.01
+    path = tmp_path / "wide.yaml"
+    path.write_text(yaml.safe_dump(src))
+    geo.register_gripper_yaml(path, overwrite=True)
+    cfg = load_sim_config("acronym")
+    res = evaluate_grasps(
+        box_object(),
+        good_box_grasp()[None],
+        cfg,
+        workers=1,
+        progress=False,
+        gripper="wide_panda_test",
+    )
+    assert res.outcome[0] == Outcome.SUCCESS
+    assert 0.05 < res.width_m[0] < 0.062
+    with pytest.raises(ValueError, match="unknown name"):
+        evaluate_grasps(
+            box_object(), good_box_grasp()[None], cfg, workers=1, progress=False, gripper="nope"
+        )

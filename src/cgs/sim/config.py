@@ -38,6 +38,11 @@ SOLVERS = ("Newton", "CG", "PGS")
 CONES = ("elliptic", "pyramidal")
 
 
+def steps_for(duration: float, timestep: float) -> int:
+    """Whole steps covering ``duration`` (robust to float noise: 1.2 s / 0.002 s is 600)."""
+    return max(0, math.ceil(duration / timestep - 1e-6))
+
+
 def _check_vec(name: str, value: Any, n: int) -> None:
     if len(value) != n or not all(math.isfinite(float(v)) for v in value):
         raise ValueError(f"SimConfig.{name}: expected {n} finite numbers, got {value!r}")
@@ -124,12 +129,14 @@ class SimConfig:
             close symmetrically; False closes each finger on its own force cap.
         closing_speed: m/s, speed of each finger's position ramp.
         closing_force: N, cap on each finger's servo force (the grip force).
-        closing_settle: s, extra time after the ramp reaches fully closed.
+        closing_settle: s, extra time after the ramp reaches fully closed (the ramp lasts the
+            gripper's per-finger travel over ``closing_speed``: 0.8 s for the Panda).
         closing_hold: s; when > 0, closing ends early once both finger servos have pushed at
             the force cap with the fingers still (< 1 mm/s) for this long: the grip cannot change
             any more, so the rest of the ramp is skipped. 0 always runs the full ramp.
         gravity: m/s^2 magnitude applied after closing (0 = no gravity, ACRONYM's FleX test).
-        gravity_dir_obj: (3,) direction of gravity in the object frame.
+        gravity_dir_obj: (3,) direction of gravity in the object frame (-z: objects stand z-up,
+            as ACRONYM's ShapeNetSem meshes do).
         gravity_during_closing: apply gravity while closing too (False: the object floats).
         gravity_duration: s, hold with gravity on before the shake phases.
         pivot: (3,) grasp-frame point the angular phases rotate about.
@@ -174,7 +181,7 @@ class SimConfig:
     couple_fingers: bool = True
     closing_speed: float = 0.05
     closing_force: float = 20.0
-    closing_settle: float = 0.2
+    closing_settle: float = 0.4
     closing_hold: float = 0.0
     gravity: float = 9.81
     gravity_dir_obj: list[float] = field(default_factory=lambda: [0.0, 0.0, -1.0])
@@ -276,17 +283,21 @@ class SimConfig:
                 f"{self.timestep} s, more than max_steps={self.max_steps}"
             )
 
-    @property
-    def closing_duration(self) -> float:
-        """Seconds of the closing phase: a full-travel ramp plus ``closing_settle``."""
-        return 0.05 / self.closing_speed + self.closing_settle
+    MAX_TRAVEL_M = 0.05
+    """Per-finger travel assumed when checking ``max_steps`` (the Panda's is 0.04 m)."""
+
+    def closing_duration(self, travel: float | None = None) -> float:
+        """Seconds of the closing phase: the ramp over ``travel`` (m per finger; default
+        :attr:`MAX_TRAVEL_M`) plus ``closing_settle``."""
+        t = self.MAX_TRAVEL_M if travel is None else float(travel)
+        return t / self.closing_speed + self.closing_settle
 
     @property
     def episode_steps(self) -> int:
-        """Steps of a full trial (closing, gravity hold, every shake phase)."""
-        t = self.closing_duration + (self.gravity_duration if self.gravity > 0 else 0.0)
+        """Upper bound on the steps of a full trial (closing, gravity hold, every shake phase)."""
+        t = self.closing_duration() + (self.gravity_duration if self.gravity > 0 else 0.0)
         t += sum(p.duration for p in self.shake)
-        return math.ceil(t / self.timestep) + 1
+        return steps_for(t, self.timestep) + 1
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> SimConfig:

@@ -23,7 +23,7 @@ from enum import IntEnum
 import mujoco
 import numpy as np
 
-from cgs.sim.config import SimConfig
+from cgs.sim.config import SimConfig, steps_for
 from cgs.sim.model import SceneModel
 
 __all__ = ["Outcome", "TrialFigures", "run_trial"]
@@ -158,9 +158,9 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
 
     zeros = np.zeros(len(sq))
     # --- closing
-    n_close = math.ceil(cfg.closing_duration / dt)
+    n_close = min(steps_for(cfg.closing_duration(sm.travel), dt), cfg.max_steps)
     ramp = cfg.closing_speed * dt
-    hold_steps = math.ceil(cfg.closing_hold / dt) if cfg.closing_hold > 0 else 0
+    hold_steps = steps_for(cfg.closing_hold, dt) if cfg.closing_hold > 0 else 0
     held_for = 0
     c = 0
     while steps < n_close:
@@ -207,9 +207,9 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
     # --- gravity hold and shake phases, as (phase index or -1, number of steps)
     schedule: list[tuple[int, int]] = []
     if cfg.gravity > 0:
-        schedule.append((-1, math.ceil(cfg.gravity_duration / dt)))
+        schedule.append((-1, steps_for(cfg.gravity_duration, dt)))
     for j, phase in enumerate(cfg.shake):
-        schedule.append((j, math.ceil(phase.duration / dt)))
+        schedule.append((j, steps_for(phase.duration, dt)))
     m.opt.gravity[:] = gvec
     fails = 0
     dropped = False

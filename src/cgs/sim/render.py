@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from cgs.geometry import get_gripper
-from cgs.sim.config import SimConfig
+from cgs.sim.config import SimConfig, steps_for
 from cgs.sim.model import build_model
 from cgs.sim.objects import SimObject
 
@@ -65,7 +65,7 @@ def render_grasp(
         frames = []
         renderer.update_scene(d, cam)
         frames.append(renderer.render().copy())
-        n = int(np.ceil(cfg.closing_duration / cfg.timestep))
+        n = steps_for(cfg.closing_duration(sm.travel), cfg.timestep)
         for i in range(n):
             d.ctrl[:] = min(sm.travel, (i + 1) * cfg.closing_speed * cfg.timestep)
             d.qvel[sm.shake_qvel] = 0.0
