@@ -37,6 +37,7 @@ def main() -> None:
                 num_workers=nw,
                 train_split=args.split,
                 persistent_workers=False,
+                index_in_memory=args.index_in_memory,
             )
             dm.setup("fit")
             it = iter(dm.train_dataloader())
@@ -53,6 +54,7 @@ def main() -> None:
                 "store": args.store,
                 "mode": mode,
                 "num_workers": nw,
+                "index_in_memory": args.index_in_memory,
                 "examples_per_s": round(n / (time.perf_counter() - t), 1),
             }
             print(json.dumps(row), flush=True)

@@ -338,7 +338,7 @@ def generate(
         "code_version": code_version,
         "command": command,
         "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-        "label_method": cfg.label.method,
+        "label_method": _label_method(cfg),
         "gripper": GRIPPER,
         "frames": "points and grasps in the camera frame of each view (OpenCV: +z forward); grasps/pose in the object frame",
         "object_set": {"kind": cfg.objects.kind, "count": len(names)},
@@ -506,6 +506,11 @@ def _grasps_per_area(writer: CongStoreWriter, block: int = 1 << 20) -> np.ndarra
     return np.concatenate(out) if out else np.zeros(0, np.int64)
 
 
+def _label_method(cfg: GenerateConfig) -> str:
+    """What the labels of the store are: imported (ACRONYM's FleX) or made here."""
+    return "imported (ACRONYM FleX)" if cfg.objects.kind == "acronym" else cfg.label.method
+
+
 def _report(status: dict[str, Any]) -> None:
     if "skipped" in status:
         log.warning(
@@ -556,6 +561,6 @@ def _summary(
         "objects_per_minute_wall": 60.0 * generated / gen_seconds
         if gen_seconds > 0 and generated
         else 0.0,
-        "label_method": cfg.label.method,
+        "label_method": _label_method(cfg),
         "workers": cfg.workers,
     }
