@@ -19,6 +19,5 @@ in_memory: false
 index_in_memory: false   # true: ~1.5x faster random reads, 20 B/example of RAM
 shuffle: true
 pin_memory: false
-index_in_memory: false   # true: ~1.5x faster random reads, 20 B/example of RAM
 persistent_workers: true
 drop_last: false
