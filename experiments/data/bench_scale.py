@@ -8,7 +8,7 @@ about 250 positives per area. Run:
     MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=100000000000 \
         .venv/bin/python experiments/data/bench_scale.py --objects 20 --out /tmp/cgs_scale.zarr
 
-Prints one JSON line (also written to experiments/data/scale.json).
+Prints one JSON line (also written to experiments/data/<--result>, e.g. scale_100k.json).
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ def main() -> None:
     ap.add_argument("--reads", type=int, default=5000)
     ap.add_argument("--out", default="/tmp/cgs_scale.zarr")
     ap.add_argument("--keep", action="store_true", help="reuse an existing store")
+    ap.add_argument("--result", default="scale.json", help="file name beside this script")
     args = ap.parse_args()
 
     from cgs.data import CongStore, CongStoreWriter
@@ -101,7 +102,7 @@ def main() -> None:
         pid=os.getpid(),
     )
     print(json.dumps(res))
-    Path(__file__).with_name("scale.json").write_text(json.dumps(res, indent=1) + "\n")
+    Path(__file__).with_name(args.result).write_text(json.dumps(res, indent=1) + "\n")
 
 
 if __name__ == "__main__":
