@@ -116,6 +116,11 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
         obj = ex["object_id"]
         out: dict[str, Any] = {}
         if self.mode in ("vcgs", "tai"):
+            if len(ex["grasps"]) == 0:
+                raise ValueError(
+                    f"example {i} of {self.path} has no positive grasp on its target area; "
+                    f"mode {self.mode!r} needs a store generated with cong.drop_empty=true"
+                )
             grasp = ex["grasps"][gen.integers(len(ex["grasps"]))]
         elif self.mode == "graspnet":
             g = self.store.object_grasps(obj)
@@ -209,8 +214,15 @@ class CongDataModule(L.LightningDataModule):
 
     def _loader(self, split: str, train: bool) -> DataLoader[dict[str, torch.Tensor]]:
         c = self.cfg
+        ds = self._dataset(split)
+        if train and len(ds) == 0:
+            raise ValueError(
+                f"data.train_split: split {split!r} of {c.path} has no examples "
+                f"(its objects: {len(ds.store.objects)}); choose another split or regenerate with "
+                "other split fractions"
+            )
         return DataLoader(
-            self._dataset(split),
+            ds,
             batch_size=c.batch_size,
             shuffle=train and c.shuffle,
             num_workers=c.num_workers,

@@ -455,10 +455,12 @@ def generate(
     skipped.sort(key=lambda d: int(d.get("index", 0)))
     all_stats = _read_stats(out)
     gpa = _grasps_per_area(writer)
+    positives = _count_positives(writer)
     summary = _summary(
         cfg,
         names,
         writer.counts,
+        positives,
         all_stats,
         gpa,
         skipped,
@@ -474,6 +476,13 @@ def generate(
 
         write_stats(out, summary, gpa)
     return summary
+
+
+def _count_positives(writer: CongStoreWriter, block: int = 1 << 22) -> int:
+    """Positive grasps in the store (read in blocks)."""
+    arr: Any = writer.root["grasps/success"]
+    n = writer.counts["grasps"]
+    return int(sum(int(np.asarray(arr[s : min(s + block, n)]).sum()) for s in range(0, n, block)))
 
 
 def _append_stats(out: Path, row: dict[str, Any]) -> None:
@@ -522,6 +531,7 @@ def _summary(
     cfg: GenerateConfig,
     names: list[str],
     counts: dict[str, int],
+    positives: int,
     stats: list[dict[str, Any]],
     gpa: np.ndarray,
     skipped: list[dict[str, Any]],
@@ -550,7 +560,7 @@ def _summary(
         "views": counts["views"],
         "examples": counts["examples"],
         "grasps": counts["grasps"],
-        "positive_grasps": int(sum(s.get("positives", 0) for s in stats)),
+        "positive_grasps": positives,
         "dropped_empty_areas": int(sum(s.get("dropped_areas", 0) for s in stats)),
         "grasps_per_area_mean": float(gpa.mean()) if len(gpa) else 0.0,
         "grasps_per_area_median": float(np.median(gpa)) if len(gpa) else 0.0,
