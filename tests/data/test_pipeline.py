@@ -223,3 +223,32 @@ def test_array_jobs_then_one_merge_give_the_same_store(tmp_path: Path, reference
     summary = generate(_cfg(path))
     assert summary["shards_generated_this_run"] == 0
     _same(path, reference)
+
+
+@pytest.mark.slow
+def test_cli_tiny_preset_builds_a_store(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    out = tmp_path / "tiny.zarr"
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cgs.generate",
+            "preset=tiny",
+            f"out={out}",
+            "progress=false",
+            f"hydra.run.dir={tmp_path / 'h'}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "objects: 4 stored" in r.stdout
+    s = CongStore(out)
+    assert s.attrs["command"].startswith("python -m cgs.generate preset=tiny")
+    assert s.attrs["code_version"].startswith("cgs ")
+    assert (out / "grasps_per_area.png").exists() and (out / "stats.json").exists()
