@@ -20,6 +20,7 @@ grasps:
   friction_coef: 0.4
   depth_range: [0.07, 0.105]
   width_margin: 0.002
+  approaches_per_contact: 4
   collision_points: 3000
   collision_margin: 0.0
   max_rounds: 20

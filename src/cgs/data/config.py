@@ -177,6 +177,7 @@ class GraspConfig:
         depth_range: (min, max) approach-axis height of the contact line in the grasp frame,
             metres; the Panda's pads span z 0.0585 .. 0.1122.
         width_margin: contacts must be at least this much narrower than the open gripper, metres.
+        approaches_per_contact: random approach directions tried per antipodal contact pair.
         collision_points: object surface samples the gripper boxes are tested against.
         collision_margin: the gripper boxes are grown by this much in the collision test, metres.
         max_rounds: sampling rounds of ``2 * num_candidates`` surface points before giving up
@@ -191,6 +192,7 @@ class GraspConfig:
     friction_coef: float = 0.4
     depth_range: list[float] = field(default_factory=lambda: [0.07, 0.105])
     width_margin: float = 0.002
+    approaches_per_contact: int = 4
     collision_points: int = 3000
     collision_margin: float = 0.0
     max_rounds: int = 20
@@ -205,6 +207,7 @@ class GraspConfig:
             friction_coef=self.friction_coef,
             collision_points=self.collision_points,
             max_rounds=self.max_rounds,
+            approaches_per_contact=self.approaches_per_contact,
         )
         _non_negative(
             "grasps",

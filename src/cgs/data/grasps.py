@@ -197,8 +197,10 @@ def sample_antipodal_grasps(
         pick = cand[first]
         loc, p1h, xh = loc[pick], p1[ray_idx[pick]], x[ray_idx[pick]]
         ok = np.ones(len(pick), bool)
-        c = (loc[ok] + p1h[ok]) / 2
-        xk = xh[ok]
+        # Several approach directions per contact pair: hollow and long objects collide with most
+        # of them, and the ray casts are the costly part worth reusing.
+        c = np.repeat((loc[ok] + p1h[ok]) / 2, cfg.approaches_per_contact, axis=0)
+        xk = np.repeat(xh[ok], cfg.approaches_per_contact, axis=0)
         rot = _frames(xk, rng.standard_normal((len(xk), 3)))
         depth = rng.uniform(cfg.depth_range[0], cfg.depth_range[1], len(xk))
         poses = np.tile(np.eye(4), (len(xk), 1, 1))
@@ -210,6 +212,7 @@ def sample_antipodal_grasps(
         if n_found >= cfg.num_candidates:
             break
     out = np.concatenate(found) if found else np.zeros((0, 4, 4))
+    out = out[rng.permutation(len(out))]  # mix the approaches of one contact pair apart
     if len(out) < cfg.num_candidates:
         log.warning(
             "found %d of %d collision-free antipodal candidates after %d rounds",
