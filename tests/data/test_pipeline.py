@@ -252,3 +252,20 @@ def test_cli_tiny_preset_builds_a_store(tmp_path: Path) -> None:
     assert s.attrs["command"].startswith("python -m cgs.generate preset=tiny")
     assert s.attrs["code_version"].startswith("cgs ")
     assert (out / "grasps_per_area.png").exists() and (out / "stats.json").exists()
+
+
+@pytest.mark.slow
+def test_mesh_dir_objects_are_labelled_by_the_simulator_via_coacd(tmp_path: Path) -> None:
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    trimesh.creation.box((40.0, 50.0, 60.0)).export(meshes / "box.stl")  # millimetres
+    cfg = dataclasses.replace(
+        tiny_config(tmp_path / "s.zarr", label="sim"),
+        objects=MeshDirObjectsConfig(path=str(meshes), scale=0.001),
+        split=dataclasses.replace(_cfg(tmp_path).split, val_fraction=0.0, test_fraction=0.0),
+    )
+    summary = generate(cfg)
+    assert summary["objects_stored"] == 1 and summary["label_method"] == "sim"
+    assert list((tmp_path / "s.zarr" / "cache").rglob("*"))  # the convex decomposition is cached
+    s = CongStore(tmp_path / "s.zarr")
+    assert s.object_grasps(0)["success"].any() and len(s) > 0
