@@ -1,6 +1,6 @@
 """Primitive parts (MuJoCo size semantics) and the watertight mesh of their union.
 
-A :class:`Part` mirrors :class:`cgs.sim.Primitive` field for field, so builtin objects give the
+A :class:`Part` is a :class:`cgs.sim.Primitive` with meshing helpers, so builtin objects give the
 simulator exact primitives (no convex decomposition) and the renderer the same shape as a mesh.
 """
 
@@ -13,18 +13,17 @@ import numpy as np
 import trimesh
 
 from cgs.geometry import matrix_to_quaternion, quaternion_to_matrix
+from cgs.sim.objects import PRIMITIVE_KINDS, Primitive
 
 __all__ = ["KINDS", "Part", "parts_to_mesh", "parts_to_primitives", "quat_from_z"]
 
-KINDS = ("box", "cylinder", "sphere", "capsule")
+KINDS = tuple(PRIMITIVE_KINDS)
 """Part kinds, with MuJoCo's size semantics."""
-
-_SIZE_LEN = {"box": 3, "cylinder": 2, "sphere": 1, "capsule": 2}
 
 
 @dataclass(frozen=True)
-class Part:
-    """One primitive in the object frame.
+class Part(Primitive):
+    """A :class:`cgs.sim.Primitive` (same fields and validation) that can also mesh itself.
 
     Attributes:
         kind: one of :data:`KINDS`.
@@ -33,19 +32,6 @@ class Part:
         pos: (3,) centre, metres.
         quat: (4,) orientation, wxyz.
     """
-
-    kind: str
-    size: tuple[float, ...]
-    pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
-
-    def __post_init__(self) -> None:
-        if self.kind not in KINDS:
-            raise ValueError(f"Part.kind: expected one of {KINDS}, got {self.kind!r}")
-        if len(self.size) != _SIZE_LEN[self.kind] or min(self.size) <= 0:
-            raise ValueError(
-                f"Part.size: a {self.kind} needs {_SIZE_LEN[self.kind]} positive sizes, got {self.size}"
-            )
 
     def transform(self) -> np.ndarray:
         """(4, 4) pose of the part in the object frame."""
