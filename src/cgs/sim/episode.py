@@ -45,6 +45,13 @@ TrialFigures = dict[str, float]
 _NAN = float("nan")
 
 
+def _end(out: TrialFigures, outcome: Outcome, steps: int) -> TrialFigures:
+    """Record how the trial ended and after how many steps."""
+    out["outcome"] = float(outcome)
+    out["steps"] = steps
+    return out
+
+
 def _quat_angle(q1: np.ndarray, q2: np.ndarray) -> float:
     dot = abs(float(np.dot(q1, q2)) / (np.linalg.norm(q1) * np.linalg.norm(q2)))
     return 2.0 * math.acos(min(1.0, float(dot)))
@@ -171,9 +178,7 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
         c += 1
         if c % check == 0:
             if _unstable(sm, cfg):
-                out["outcome"] = float(Outcome.UNSTABLE)
-                out["steps"] = steps
-                return out
+                return _end(out, Outcome.UNSTABLE, steps)
             if _gap(sm) < cfg.min_gap:  # the fingers met: nothing can be between them any more
                 break
         if hold_steps:
@@ -183,9 +188,7 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
             if held_for >= hold_steps:
                 break
     if _unstable(sm, cfg):
-        out["outcome"] = float(Outcome.UNSTABLE)
-        out["steps"] = steps
-        return out
+        return _end(out, Outcome.UNSTABLE, steps)
     p1 = d.qpos[sm.obj_qpos : sm.obj_qpos + 3]
     q1 = d.qpos[sm.obj_qpos + 3 : sm.obj_qpos + 7]
     out["lin_disp_closing_m"] = float(np.linalg.norm(p1 - p0))
@@ -193,9 +196,7 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
     out["width_m"] = _gap(sm)
     fp, fn, _ = _contacts(sm)
     if out["width_m"] < cfg.min_gap or not (fp or fn):
-        out["outcome"] = float(Outcome.EMPTY)
-        out["steps"] = steps
-        return out
+        return _end(out, Outcome.EMPTY, steps)
     rp0, rq0 = _rel_pose(sm)
 
     def held() -> bool:
@@ -231,9 +232,7 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
             c += 1
             if c % check == 0:
                 if _unstable(sm, cfg):
-                    out["outcome"] = float(Outcome.UNSTABLE)
-                    out["steps"] = steps
-                    return out
+                    return _end(out, Outcome.UNSTABLE, steps)
                 if held():
                     fails = 0
                 else:
@@ -242,14 +241,10 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
                         dropped = True
                         break
     if _unstable(sm, cfg):
-        out["outcome"] = float(Outcome.UNSTABLE)
-        out["steps"] = steps
-        return out
+        return _end(out, Outcome.UNSTABLE, steps)
     if not dropped and not held():
         dropped = True
     rp1, rq1 = _rel_pose(sm)
     out["lin_disp_shaking_m"] = float(np.linalg.norm(rp1 - rp0))
     out["ang_disp_shaking_rad"] = _quat_angle(rq0, rq1)
-    out["outcome"] = float(Outcome.DROPPED if dropped else Outcome.SUCCESS)
-    out["steps"] = steps
-    return out
+    return _end(out, Outcome.DROPPED if dropped else Outcome.SUCCESS, steps)
