@@ -14,9 +14,13 @@ from typing import Any
 
 import h5py
 import numpy as np
-import trimesh
 
-from cgs.data.objects.base import ObjectAsset, ObjectLoadError, ObjectSet, check_mesh
+from cgs.data.objects.base import (
+    ObjectAsset,
+    ObjectLoadError,
+    ObjectSet,
+    load_mesh_file,
+)
 
 __all__ = ["AcronymObjectSet", "read_acronym_h5", "write_acronym_h5"]
 
@@ -154,15 +158,7 @@ class AcronymObjectSet(ObjectSet):
             raise ObjectLoadError(
                 name, f"mesh {mesh_path} (object/file of {path.name}) does not exist"
             )
-        try:
-            raw = trimesh.load(mesh_path, force="mesh", process=True)
-        except Exception as e:  # trimesh raises many kinds on broken files
-            raise ObjectLoadError(
-                name, f"cannot load mesh {mesh_path}: {type(e).__name__}: {e}"
-            ) from None
-        raw = check_mesh(raw, name, min_extent=0.0, max_extent=float("inf"))
-        raw.apply_scale(d["scale"])
-        mesh = check_mesh(raw, name)
+        mesh = load_mesh_file(mesh_path, name, d["scale"])
         return ObjectAsset(
             name=name,
             source="acronym",

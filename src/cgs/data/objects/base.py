@@ -16,7 +16,7 @@ import trimesh
 
 from cgs.data.objects.parts import Part
 
-__all__ = ["ObjectAsset", "ObjectLoadError", "ObjectSet", "check_mesh"]
+__all__ = ["ObjectAsset", "ObjectLoadError", "ObjectSet", "check_mesh", "load_mesh_file"]
 
 
 class ObjectLoadError(RuntimeError):
@@ -122,3 +122,23 @@ def check_mesh(
     if float(mesh.area) <= 0:
         raise ObjectLoadError(name, "degenerate mesh: zero surface area")
     return mesh
+
+
+def load_mesh_file(path: Any, name: str, scale: float) -> trimesh.Trimesh:
+    """Load a mesh file, check it, scale it to metres and check it again at its real size.
+
+    Args:
+        path: mesh file (.obj/.stl/.ply/.glb...).
+        name: object name for the error.
+        scale: factor to metres.
+
+    Raises:
+        ObjectLoadError: the file cannot be loaded, or the mesh is degenerate or absurdly sized.
+    """
+    try:
+        raw = trimesh.load(path, force="mesh", process=True)
+    except Exception as e:  # trimesh raises many kinds on broken files
+        raise ObjectLoadError(name, f"cannot load mesh {path}: {type(e).__name__}: {e}") from None
+    raw = check_mesh(raw, name, min_extent=0.0, max_extent=float("inf"))
+    raw.apply_scale(scale)
+    return check_mesh(raw, name)

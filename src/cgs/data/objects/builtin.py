@@ -125,6 +125,19 @@ def _ring_of_boxes(
     return parts
 
 
+def _capsule_chain(points: list[np.ndarray], radius: float) -> list[Part]:
+    """Capsules of ``radius`` joining consecutive ``points`` (3,) into a bent tube."""
+    return [
+        Part(
+            "capsule",
+            (radius, float(np.linalg.norm(b - a)) / 2),
+            _vec3((a + b) / 2),
+            quat_from_z(b - a),
+        )
+        for a, b in itertools.pairwise(points)
+    ]
+
+
 def _mug(rng: np.random.Generator) -> list[Part]:
     r = _u(rng, 0.03, 0.042)
     h = _u(rng, 0.07, 0.11)
@@ -140,17 +153,7 @@ def _mug(rng: np.random.Generator) -> list[Part]:
         np.array([r - 0.002 + hr * np.sin(np.pi * k / n), 0.0, zc + hr * np.cos(np.pi * k / n)])
         for k in range(n + 1)
     ]
-    for a, b in itertools.pairwise(pts):
-        c = (a + b) / 2
-        parts.append(
-            Part(
-                "capsule",
-                (tr, float(np.linalg.norm(b - a)) / 2),
-                _vec3(c),
-                quat_from_z(b - a),
-            )
-        )
-    return parts
+    return parts + _capsule_chain(pts, tr)
 
 
 def _bowl(rng: np.random.Generator) -> list[Part]:
@@ -168,21 +171,8 @@ def _torus(rng: np.random.Generator) -> list[Part]:
     big = _u(rng, 0.03, 0.06)
     tube = _u(rng, 0.006, 0.015)
     n = 12
-    parts = []
-    for k in range(n):
-        a0, a1 = 2 * np.pi * k / n, 2 * np.pi * (k + 1) / n
-        p0 = big * np.array([np.cos(a0), np.sin(a0), 0.0])
-        p1 = big * np.array([np.cos(a1), np.sin(a1), 0.0])
-        c = (p0 + p1) / 2
-        parts.append(
-            Part(
-                "capsule",
-                (tube, float(np.linalg.norm(p1 - p0)) / 2),
-                _vec3(c),
-                quat_from_z(p1 - p0),
-            )
-        )
-    return parts
+    ring = [big * np.array([np.cos(a), np.sin(a), 0.0]) for a in 2 * np.pi * np.arange(n + 1) / n]
+    return _capsule_chain(ring, tube)
 
 
 def _l_shape(rng: np.random.Generator) -> list[Part]:

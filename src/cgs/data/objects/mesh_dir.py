@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import trimesh
-
-from cgs.data.objects.base import ObjectAsset, ObjectLoadError, ObjectSet, check_mesh
+from cgs.data.objects.base import (
+    ObjectAsset,
+    ObjectSet,
+    load_mesh_file,
+)
 
 __all__ = ["MeshDirObjectSet"]
 
@@ -57,15 +59,7 @@ class MeshDirObjectSet(ObjectSet):
 
     def load(self, index: int) -> ObjectAsset:
         path, name = self.files[index], self.names()[index]
-        try:
-            raw = trimesh.load(path, force="mesh", process=True)
-        except Exception as e:  # trimesh raises many kinds on broken files
-            raise ObjectLoadError(
-                name, f"cannot load mesh {path}: {type(e).__name__}: {e}"
-            ) from None
-        raw = check_mesh(raw, name, min_extent=0.0, max_extent=float("inf"))
-        raw.apply_scale(self.scale)
-        mesh = check_mesh(raw, name)
+        mesh = load_mesh_file(path, name, self.scale)
         mesh.apply_translation(-mesh.bounds.mean(axis=0))
         return ObjectAsset(
             name=name,
