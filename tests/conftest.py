@@ -23,6 +23,21 @@ def tiny_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return build_tiny_store(tmp_path_factory.mktemp("cong") / "tiny.zarr")
 
 
+@pytest.fixture
+def hydra_ctx():
+    """Hydra initialised on the packaged config tree (``cgs.conf``), with every schema."""
+    from hydra import initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    from cgs.schemas import register_all
+
+    register_all()
+    GlobalHydra.instance().clear()
+    with initialize_config_module("cgs.conf", version_base="1.3"):
+        yield
+    GlobalHydra.instance().clear()
+
+
 @pytest.fixture(scope="session")
 def acronym_dir() -> Path:
     """The one-object ACRONYM sample beside the repository; skips where it is absent."""

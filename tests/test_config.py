@@ -10,13 +10,11 @@ from pathlib import Path
 
 import pytest
 import torch
-from hydra import compose, initialize_config_module
-from hydra.core.global_hydra import GlobalHydra
+from hydra import compose
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 import cgs.conf
-from cgs.schemas import register_all
 
 CONF = Path(cgs.conf.__file__).parent
 PRIMARY = sorted(p.stem for p in CONF.glob("*.yaml"))
@@ -31,13 +29,8 @@ GLOBAL_GROUPS = {"experiment", "debug", "preset"}
 HOST = {"sim": "simcheck", "objects": "generate", "benchmark": "benchmark", "sampler": "benchmark"}
 
 
-@pytest.fixture(autouse=True)
-def hydra_ctx():
-    register_all()
-    GlobalHydra.instance().clear()
-    with initialize_config_module("cgs.conf", version_base="1.3"):
-        yield
-    GlobalHydra.instance().clear()
+# Every test composes inside the shared Hydra context of tests/conftest.py.
+pytestmark = pytest.mark.usefixtures("hydra_ctx")
 
 
 def _compose(primary: str, overrides: list[str]) -> DictConfig:

@@ -7,14 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from hydra import compose, initialize_config_module
-from hydra.core.global_hydra import GlobalHydra
+from hydra import compose
 from hydra.utils import instantiate
 
 from cgs.data import CongDataModule, CongStore
 from cgs.data.config import to_generate_config
 from cgs.geometry import on_target
-from cgs.schemas import register_all
 
 B, N = 4, 1024
 
@@ -113,15 +111,6 @@ def test_bad_config_values_are_refused(geo_store: Path) -> None:
         CongDataModule(path=str(geo_store), mode="pointnet")
     with pytest.raises(ValueError, match=r"data\.batch_size: expected > 0"):
         CongDataModule(path=str(geo_store), batch_size=0)
-
-
-@pytest.fixture
-def hydra_ctx():
-    register_all()
-    GlobalHydra.instance().clear()
-    with initialize_config_module("cgs.conf", version_base="1.3"):
-        yield
-    GlobalHydra.instance().clear()
 
 
 def test_hydra_instantiates_the_datamodule(hydra_ctx, geo_store: Path) -> None:
