@@ -19,7 +19,8 @@ sa_nsamples: [64, 128]
 sa_mlps: [[64, 64, 128], [128, 128, 256], [256, 256, 512]]
 fc_dims: [1024, 1024]   # paper only
 hidden: 128             # fast only
-local: true             # fast only: PointNet over the points near each grasp, gripper frame
-local_points: 32
+local: true             # fast only: PointNet over the points near the gripper, gripper frame
+local_anchors: gripper  # fast only: near the center point, both finger pads and the palm (or: center)
+local_points: 16        # fast only: points per anchor
 local_dim: 64
 num_points: 1024

@@ -1,7 +1,11 @@
 """Rebuild the shipped models from nothing: ``make pretrained``.
 
 1. The default built-in store (``store`` in ``conf/train.yaml``) is generated on first use by
-   ``python -m cgs.train`` (resumable, cached in ``~/.cache/cgs/stores/``).
+   ``python -m cgs.train`` (resumable, cached in ``~/.cache/cgs/stores/``). Beside it, the
+   ACRONYM sample (``--acronym``, default ``../shared/data/acronym``: the mug with its 2000
+   FleX-labelled grasps) becomes a second store with the same views and target areas
+   (:data:`ACRONYM_STORE`), served with the first through ``data.extra_paths``; without the
+   folder the models train on the built-in store alone (said in the log and the cards).
 2. Each model trains with the command printed (and written into its model card), in a fixed run
    folder ``runs/pretrained/<model>``: rerunning after an interruption resumes from its
    ``last.ckpt``; a finished model is skipped.
@@ -39,9 +43,39 @@ MODELS = {
 }
 """Shipped name -> ``model=`` config."""
 
-EPOCHS = {"vcgs": 3, "evaluator": 2, "graspnet": 2, "graspnet_tai": 1}
-"""Epochs of 40 steps each model shipped with (what fitted the session's time on a 2-core
-machine shared with other jobs; ``--epochs`` overrides them all)."""
+EPOCHS = {"vcgs": 3, "evaluator": 8, "graspnet": 3, "graspnet_tai": 2}
+"""Epochs of 40 steps each model shipped with (what fits the 2-hour budget on a 2-core machine,
+the evaluator given the most: ranking needs more steps than sampling; ``--epochs`` overrides
+them all)."""
+
+ACRONYM_STORE = "~/.cache/cgs/stores/acronym-mug-v2"
+"""Where the ACRONYM sample's store is cached (``python -m cgs.generate objects=acronym ...``)."""
+
+
+def acronym_store(root: Path, env: dict[str, str]) -> Path | None:
+    """Build (or reuse) the store of the ACRONYM sample under ``root``; None when it is absent.
+
+    Its grasps and FleX labels are imported, not simulated; views and target areas follow the
+    default training store (16 views); the perturbed hard negatives are shake-tested.
+    """
+    if not any(root.glob("grasps/*.h5")):
+        print(f"no ACRONYM sample under {root}: training on the built-in store only", flush=True)
+        return None
+    out = Path(ACRONYM_STORE).expanduser()
+    cmd = [
+        sys.executable,
+        "-m",
+        "cgs.generate",
+        "objects=acronym",
+        f"objects.root={root}",
+        "render.views=16",
+        "grasps.hard_negatives=100",
+        "workers=1",
+        f"out={out}",
+    ]
+    print("$", " ".join(["python", *cmd[1:]]), flush=True)
+    subprocess.run(cmd, cwd=REPO, env=env, check=True)
+    return out
 
 
 def git_commit() -> str:
@@ -119,17 +153,31 @@ def store_facts(store_path: Path) -> dict:
     }
 
 
-def write_card(name: str, run_dir: Path, command: list[str], seconds: float, facts: dict) -> None:
+def write_card(
+    name: str,
+    run_dir: Path,
+    command: list[str],
+    seconds: float,
+    facts: dict,
+    extra: list[dict] | None = None,
+) -> None:
     from omegaconf import OmegaConf
 
     from cgs.models import load_model
 
+    extra = extra or []
     cfg = OmegaConf.load(run_dir / ".hydra" / "config.yaml")
     metrics = json.loads((run_dir / "metrics.json").read_text())
     model = load_model(REPO / "src" / "cgs" / "pretrained" / f"{name}.ckpt")
     params = sum(p.numel() for p in model.parameters())
     size = (REPO / "src" / "cgs" / "pretrained" / f"{name}.ckpt").stat().st_size
     val = {k: round(v, 4) for k, v in sorted(metrics.items()) if k.startswith("val/")}
+    extra_lines = "".join(
+        f"\n- **Also trained on** `{e['path']}` (`data.extra_paths`), config hash "
+        f"`{e['config_hash']}`, {e['bytes'] / 1e6:.1f} MB, {e['examples']} examples, "
+        f"{e['objects']} object(s), labels `{e['label_method']}`."
+        for e in extra
+    )
     card = f"""# {name} (cgs pretrained model)
 
 - **Model**: `{cfg.model._target_}` input_mode `{cfg.model.input_mode}`, arch `{cfg.model.arch}`,
@@ -139,7 +187,7 @@ def write_card(name: str, run_dir: Path, command: list[str], seconds: float, fac
 - **Data**: `{facts["path"]}`, config hash `{facts["config_hash"]}`, {facts["bytes"] / 1e6:.1f} MB,
   {facts["examples"]} examples, labels `{facts["label_method"]}` (shake test `conf/sim/paper.yaml`
   as of {facts["code_version"]}; store created {facts["created"]}).
-  {SIM_NOTE}
+  {SIM_NOTE}{extra_lines}
 - **Code**: commit `{git_commit()}`.
 - **Training**: {seconds / 60:.1f} min wall on this 2-core CPU (shared with other jobs), seed
   {cfg.seed}, {cfg.trainer.max_epochs} epochs x {cfg.trainer.limit_train_batches} steps of
@@ -173,6 +221,11 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--runs", default=str(REPO / "runs" / "pretrained"))
     ap.add_argument("--sim-note", default="", help="a sentence about the labels, for the cards")
+    ap.add_argument(
+        "--acronym",
+        default=str(REPO.parent / "shared" / "data" / "acronym"),
+        help="ACRONYM folder (grasps/*.h5, meshes/) trained on beside the built-in store",
+    )
     ap.add_argument("extra", nargs="*", help="more cgs.train overrides")
     args = ap.parse_args()
     SIM_NOTE = args.sim_note
@@ -182,6 +235,9 @@ def main() -> None:
     env.setdefault("MALLOC_MMAP_MAX_", "0")
     env.setdefault("MALLOC_TRIM_THRESHOLD_", "100000000000")
     env.setdefault("WANDB_MODE", "offline")
+    extra = acronym_store(Path(args.acronym), env)
+    if extra is not None:
+        args.extra = [f"data.extra_paths=[{ACRONYM_STORE}]", *args.extra]
     for name in args.models:
         run_dir = Path(args.runs) / name
         done = run_dir / "metrics.json"
@@ -211,9 +267,10 @@ def main() -> None:
         export_checkpoint(model, REPO / "src" / "cgs" / "pretrained" / f"{name}.ckpt")
         from omegaconf import OmegaConf
 
-        data_path = Path(str(OmegaConf.load(run_dir / ".hydra" / "config.yaml").data.path))
-        data_path = data_path.expanduser()
-        write_card(name, run_dir, cmd, seconds, store_facts(data_path))
+        data_cfg = OmegaConf.load(run_dir / ".hydra" / "config.yaml").data
+        data_path = Path(str(data_cfg.path)).expanduser()
+        extras = [store_facts(Path(str(p)).expanduser()) for p in data_cfg.get("extra_paths", [])]
+        write_card(name, run_dir, cmd, seconds, store_facts(data_path), extras)
         plot_curves(run_dir, REPO / "experiments" / "training" / f"{name}_curves.png", name)
         print(f"{name}: exported, {seconds / 60:.1f} min", flush=True)
 

@@ -131,3 +131,31 @@ def test_generate_config_composes_and_validates(hydra_ctx) -> None:
     assert acr.objects.kind == "acronym" and acr.objects.root == "/data/acr"
     with pytest.raises(ValueError, match=r"cong\.radius_ref"):
         to_generate_config(compose("generate", overrides=["cong.radius_ref=quarter"]))
+
+
+def test_extra_stores_join_every_split_with_unique_object_ids(geo_store: Path) -> None:
+    one = CongDataModule(path=str(geo_store), mode="vcgs", batch_size=B, num_workers=0)
+    two = CongDataModule(
+        path=str(geo_store),
+        mode="vcgs",
+        batch_size=B,
+        num_workers=0,
+        extra_paths=[str(geo_store)],
+        shuffle=False,
+    )
+    for dm in (one, two):
+        dm.setup("fit")
+    n_obj = CongStore(geo_store).counts["objects"]
+    train_one, train_two = one.datasets["train"], two.datasets["train"]
+    assert len(train_two) == 2 * len(train_one)
+    first = train_two[0]["object_id"].item()
+    second = train_two[len(train_one)]["object_id"].item()
+    assert second == first + n_obj  # the same object of the second store: offset past the first
+    ids = {int(b["object_id"].max()) for b in two.train_dataloader()}
+    assert max(ids) >= n_obj
+    assert len(two.datasets["val"]) == 2 * len(one.datasets["val"])
+
+
+def test_extra_paths_must_be_a_list_of_folders(geo_store: Path) -> None:
+    with pytest.raises(ValueError, match=r"data\.extra_paths: expected a list of store folders"):
+        CongDataModule(path=str(geo_store), extra_paths=str(geo_store))

@@ -124,3 +124,38 @@ def test_landing_shares() -> None:
     on_t, on_o = landing_shares(g, pts, mask)
     assert on_t.tolist() == [[True, False, False]]
     assert on_o.tolist() == [[True, True, False]]
+
+
+def test_evaluator_sees_what_lies_under_a_finger_pad() -> None:
+    """Points moved under a finger pad, 4 cm from the center point, change the local feature of
+    the gripper anchors and not that of the center point alone."""
+    from cgs.models.components.onepass import gripper_anchors
+
+    anchors = gripper_anchors("panda")
+    assert anchors.shape == (4, 3)
+    assert np.allclose(anchors[1], (0.0399, 0.0, 0.08535)) and np.isclose(anchors[3][2], 0.066)
+    torch.manual_seed(0)
+    nets = {
+        kind: OnePassEvaluator(center_input=False, local_points=4, local_anchors=kind).eval()
+        for kind in ("gripper", "center")
+    }
+    nets["center"].load_state_dict(nets["gripper"].state_dict())
+    gen = torch.Generator().manual_seed(0)
+    centre = torch.tensor([0.0, 0.0, 0.089])
+    cloud = torch.randn(1, 256, 3, generator=gen) * 0.01 + centre
+    far = (cloud[0] - centre).norm(dim=-1).topk(8).indices  # never among the 4 nearest
+    moved = cloud.clone()
+    moved[0, far] = torch.tensor([0.039, 0.0, 0.085])  # under the +x pad
+    grasp = torch.eye(4)[None, None]
+    feats = {}
+    with torch.no_grad():
+        for kind, net in nets.items():
+            for name, pc in (("before", cloud), ("after", moved)):
+                enc, c = net.encode_cloud(pc)
+                # Same SA1 features for both clouds: only the points the local branch picks differ.
+                enc["point_feat"] = torch.zeros_like(enc["point_feat"])
+                feats[kind, name] = net._local(enc, grasp[..., :3, :3], grasp[..., :3, 3] - c)
+    assert torch.allclose(feats["center", "before"], feats["center", "after"])
+    assert not torch.allclose(feats["gripper", "before"], feats["gripper", "after"])
+    with pytest.raises(ValueError, match="local_anchors: expected one of"):
+        OnePassEvaluator(local_anchors="fingers")

@@ -517,6 +517,9 @@ class DataConfig:
         grasps_per_example: G, grasps served per example from one store read (positives of
             the area, of the object, or mixed positives / negatives with labels); 1 keeps the
             single-grasp (B, 4, 4) batch shape.
+        extra_paths: more stores served beside ``path`` (e.g. an ACRONYM store with FleX
+            labels next to the built-in one); each split is the union of that split of every
+            store, and every store must have the cloud size of ``path``.
     """
 
     _target_: str = "cgs.data.datamodule.CongDataModule"
@@ -536,9 +539,16 @@ class DataConfig:
     persistent_workers: bool = True
     drop_last: bool = False
     grasps_per_example: int = 1
+    extra_paths: list[str] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         _choice("data", "mode", self.mode, MODES)
+        if isinstance(self.extra_paths, str) or any(
+            not isinstance(p, str) or not p for p in self.extra_paths
+        ):
+            raise ValueError(
+                f"data.extra_paths: expected a list of store folders, got {self.extra_paths!r}"
+            )
         _positive("data", grasps_per_example=self.grasps_per_example)
         for name in ("train_split", "val_split", "test_split"):
             _choice("data", name, getattr(self, name), SPLITS)

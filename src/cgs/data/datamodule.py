@@ -35,13 +35,14 @@ is centred when ``center`` is true (the mean of ``points``); grasps are in the s
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import lightning as L
 import numpy as np
 import torch
 from omegaconf import DictConfig, ListConfig, OmegaConf
-from torch.utils.data import DataLoader, Dataset
+from torch.utils.data import ConcatDataset, DataLoader, Dataset
 
 from cgs.data.config import DataConfig
 from cgs.data.grasps import SOURCE_PERTURBED
@@ -200,6 +201,40 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
         return out
 
 
+class StoreUnion(ConcatDataset[dict[str, torch.Tensor]]):
+    """One split of several stores served as one dataset (``data.extra_paths``).
+
+    Object ids of the later stores are offset past those of the earlier ones, so ``object_id``
+    stays unique across the union.
+    """
+
+    def __init__(self, parts: list[CongDataset]) -> None:
+        first = parts[0]
+        for ds in parts[1:]:
+            if ds.num_points != first.num_points:
+                raise ValueError(
+                    f"data.extra_paths: {ds.path} has {ds.num_points} points per cloud, "
+                    f"expected {first.num_points} as in {first.path}"
+                )
+        super().__init__(parts)
+        self.parts = parts
+        self.num_points = first.num_points
+        self.path = " + ".join(ds.path for ds in parts)
+        self._object_offsets = np.cumsum([0] + [ds.store.counts["objects"] for ds in parts[:-1]])
+
+    @property
+    def store(self) -> CongStore:
+        """The first store (for its metadata)."""
+        return self.parts[0].store
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        part = int(np.searchsorted(self.cumulative_sizes, i, side="right"))
+        out = super().__getitem__(i)
+        if part:
+            out["object_id"] = out["object_id"] + int(self._object_offsets[part])
+        return out
+
+
 class CongDataModule(L.LightningDataModule):
     """Serves VCGS, GraspNet, GraspNet-TaI and the evaluator from one CONG store.
 
@@ -227,22 +262,26 @@ class CongDataModule(L.LightningDataModule):
         self.save_hyperparameters(
             {k: _plain(v) for k, v in vars(self.cfg).items() if k != "_target_"}
         )
-        self.datasets: dict[str, CongDataset] = {}
+        self.datasets: dict[str, CongDataset | StoreUnion] = {}
 
-    def _dataset(self, split: str) -> CongDataset:
+    def _dataset(self, split: str) -> CongDataset | StoreUnion:
         if split not in self.datasets:
             c = self.cfg
             m0, m1, m2 = c.evaluator_mix
-            self.datasets[split] = CongDataset(
-                c.path,
-                split,
-                c.mode,
-                c.center,
-                (float(m0), float(m1), float(m2)),
-                c.in_memory,
-                c.index_in_memory,
-                c.grasps_per_example,
-            )
+            parts = [
+                CongDataset(
+                    str(Path(path).expanduser()),
+                    split,
+                    c.mode,
+                    c.center,
+                    (float(m0), float(m1), float(m2)),
+                    c.in_memory,
+                    c.index_in_memory,
+                    c.grasps_per_example,
+                )
+                for path in [c.path, *c.extra_paths]
+            ]
+            self.datasets[split] = parts[0] if len(parts) == 1 else StoreUnion(parts)
         return self.datasets[split]
 
     @property

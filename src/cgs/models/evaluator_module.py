@@ -94,8 +94,10 @@ class GraspEvaluatorModule(OptimMixin):
         fc_dims: FC widths after the SA stack (``paper`` only).
         hidden: scoring MLP width (``fast`` only).
         local: score from the points near the gripper too (``fast`` only).
-        local_points: points near each grasp's center the local PointNet sees (``fast`` only).
+        local_points: points near each gripper anchor the local PointNet sees (``fast`` only).
         local_dim: local PointNet width (``fast`` only).
+        local_anchors: ``"gripper"`` (center point, finger pads, palm face) or ``"center"``
+            (``fast`` only; see :func:`cgs.models.components.onepass.gripper_anchors`).
         num_points: N, points per cloud the network was trained on.
         format_version: checkpoint format (set by the code, not by users).
     """
@@ -120,6 +122,7 @@ class GraspEvaluatorModule(OptimMixin):
         local: bool = True,
         local_points: int = 32,
         local_dim: int = 64,
+        local_anchors: str = "gripper",
         num_points: int = 1024,
         format_version: int = FORMAT_VERSION,
     ) -> None:

@@ -10,9 +10,12 @@ read out of that encoding by small per-grasp heads:
   MLP on [global feature, z] that (``attention=True``) also attends from its hidden state to
   the SA1 and SA2 centres, so a grasp can use local detail of the area it lands on.
 - :class:`OnePassEvaluator`: the SA stack runs once on the object; each grasp is scored from
-  the global feature, its pose, and (``local=True``) the ``local_points`` cloud points nearest
-  its center grasp point, moved into the gripper frame and carrying the SA1 feature of their
-  nearest SA1 centre (a PointNet over what lies between and around the fingers).
+  the global feature, its pose, and (``local=True``) the cloud points nearest the gripper's
+  anchors (``local_anchors="gripper"``: the center grasp point, the middle of each finger pad
+  and the middle of the palm's face; ``"center"``: the center point only), ``local_points``
+  per anchor, moved into the gripper frame and carrying the SA1 feature of their nearest SA1
+  centre: a PointNet over what lies between the fingers, under each pad and at the palm, which
+  is where a collision, an empty close or a slip is decided.
 
 Frames are those of the paper networks: one caller frame F for points and grasps; with
 ``center_input=True`` the network works on the cloud minus its centroid. Grasps are (4, 4)
@@ -27,11 +30,12 @@ from dataclasses import dataclass
 from itertools import pairwise
 from typing import cast
 
+import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-from cgs.geometry import center_points, get_gripper, quaternion_to_matrix, rt_to_matrix
+from cgs.geometry import get_gripper, quaternion_to_matrix, rt_to_matrix
 from cgs.models.components.cvae import (
     GRASP_ENCODINGS,
     center_cloud,
@@ -51,7 +55,35 @@ from cgs.models.components.pointnet2 import (
     SetAbstraction,
 )
 
-__all__ = ["CloudCode", "OnePassCVAE", "OnePassEvaluator", "encode_cloud"]
+__all__ = ["CloudCode", "OnePassCVAE", "OnePassEvaluator", "encode_cloud", "gripper_anchors"]
+
+LOCAL_ANCHORS = ("gripper", "center")
+"""Where the evaluator's local PointNet looks: see :func:`gripper_anchors`."""
+
+
+def gripper_anchors(gripper: str, kind: str = "gripper") -> np.ndarray:
+    """Points of the open gripper, grasp frame, whose neighbourhoods decide a grasp's outcome.
+
+    Args:
+        gripper: registered gripper name.
+        kind: ``"gripper"``: the center grasp point, the middle of each finger pad's inner
+            face and the middle of the palm's face; ``"center"``: the center point only.
+
+    Returns:
+        (A, 3) float32 anchors, metres.
+    """
+    spec = get_gripper(gripper)
+    centre = np.asarray(spec.center_point, np.float64)
+    if kind == "center":
+        return centre[None].astype(np.float32)
+    pads = []
+    for link in ("finger_pos", "finger_neg"):
+        box = spec.box(link)
+        inner = box.min[0] if box.center[0] > 0 else box.max[0]  # the face toward the object
+        pads.append((inner, box.center[1], box.center[2]))
+    palm = (centre[0], centre[1], spec.palm_z)
+    return np.asarray([centre, *pads, palm], np.float32)
+
 
 LOCAL_SCALE = 10.0
 """Metres -> decimetres for coordinates fed to per-grasp MLPs (keeps them near unit scale)."""
@@ -482,8 +514,10 @@ class OnePassEvaluator(nn.Module):
         hidden: width of the scoring MLP.
         local: score from the cloud points near the grasp in the gripper frame too; False uses
             the global feature and the pose only.
-        local_points: k, points nearest the center grasp point that the local PointNet sees.
+        local_points: k, points nearest each anchor that the local PointNet sees.
         local_dim: width of the local PointNet.
+        local_anchors: ``"gripper"`` (center point, both finger pads, the palm's face) or
+            ``"center"`` (the center grasp point only).
     """
 
     def __init__(
@@ -498,8 +532,13 @@ class OnePassEvaluator(nn.Module):
         local: bool = True,
         local_points: int = 32,
         local_dim: int = 64,
+        local_anchors: str = "gripper",
     ) -> None:
         super().__init__()
+        if local_anchors not in LOCAL_ANCHORS:
+            raise ValueError(
+                f"local_anchors: expected one of {list(LOCAL_ANCHORS)}, got {local_anchors!r}"
+            )
         if hidden < 1 or local_points < 1 or local_dim < 1:
             raise ValueError(
                 "hidden, local_points, local_dim: expected >= 1, got "
@@ -513,6 +552,10 @@ class OnePassEvaluator(nn.Module):
         self.global_proj = _mlp([g, hidden])
         self.local = bool(local)
         self.local_points = int(local_points)
+        self.local_anchors = local_anchors
+        self.register_buffer(
+            "anchors", torch.as_tensor(gripper_anchors(gripper, local_anchors)), persistent=False
+        )
         width = hidden + 12  # rotation (9) and translation (3) of the grasp
         if self.local:
             c1 = int(sa_mlps[0][-1])
@@ -592,17 +635,22 @@ class OnePassEvaluator(nn.Module):
     def _local(
         self, enc: dict[str, torch.Tensor], rot: torch.Tensor, t: torch.Tensor
     ) -> torch.Tensor:
-        """(B, G, local_dim) PointNet features of the k points nearest each grasp's center."""
+        """(B, G, local_dim) PointNet features of the k points nearest each gripper anchor."""
         pc, pf = enc["points"], enc["point_feat"]
         b, gsz = t.shape[:2]
         k = min(self.local_points, pc.shape[1])
-        pose = torch.cat([torch.cat([rot, t[..., None]], -1), rot.new_zeros(b, gsz, 1, 4)], -2)
-        pose[..., 3, 3] = 1
-        centre = cast(torch.Tensor, center_points(pose, self.gripper))  # (B, G, 3)
+        anchors = self.anchors.to(rot.dtype)  # (A, 3) gripper frame
+        na = anchors.shape[0]
+        # Anchors in the network frame: R a + t, (B, G, A, 3).
+        placed = torch.einsum("bgij,aj->bgai", rot, anchors) + t[:, :, None]
         out = []
-        for s in range(0, gsz, 2048):  # bounded memory: 2048 x N distances per cloud at a time
-            c, r, tt = centre[:, s : s + 2048], rot[:, s : s + 2048], t[:, s : s + 2048]
-            idx = torch.cdist(c, pc).topk(k, dim=-1, largest=False).indices  # (B, g, k)
+        step = max(1, 2048 // na)  # bounded memory: 2048 x N distances per cloud at a time
+        for s in range(0, gsz, step):
+            r, tt = rot[:, s : s + step], t[:, s : s + step]
+            a = placed[:, s : s + step]
+            g = a.shape[1]
+            d = torch.cdist(a.reshape(b, g * na, 3), pc)  # (B, g A, N)
+            idx = d.topk(k, dim=-1, largest=False).indices.view(b, g, na * k)
             flat = idx.reshape(b, -1)
             near = torch.gather(pc, 1, flat[..., None].expand(-1, -1, 3)).view(*idx.shape, 3)
             feat = torch.gather(pf, 1, flat[..., None].expand(-1, -1, pf.shape[-1]))
