@@ -46,12 +46,11 @@ format: setup ## Apply ruff fixes and formatting
 	$(VENV)/bin/ruff check --fix src tests experiments
 	$(VENV)/bin/ruff format src tests experiments
 
-demo: setup ## End to end on the built-in objects: generate a small CONG store, shake-test it, benchmark
-	$(PY) -m cgs.generate preset=tiny out=$(DEMO_DIR)/store
-	rm -rf $(DEMO_DIR)/benchmark
-	$(PY) -m cgs.benchmark -m store=$(DEMO_DIR)/store sampler=antipodal,antipodal_free \
-		budget=100,1000 benchmark.num_areas=20 hydra.sweep.dir=$(DEMO_DIR)/benchmark progress=false
-	$(PY) -m cgs.report $(DEMO_DIR)/benchmark
+demo: setup ## End to end: the shipped vcgs, graspnet and antipodal on held-out built-in objects, a table and a picture
+	rm -rf $(DEMO_DIR)
+	$(PY) -m cgs.benchmark -m benchmark=demo sampler=vcgs,graspnet,antipodal mode=constrained \
+		budget=100 hydra.sweep.dir=$(DEMO_DIR)
+	$(PY) -m cgs.report $(DEMO_DIR) --picture $(DEMO_DIR)/demo.png
 
 bench-sim: setup ## Shake-test throughput (grasps/s) on a primitive and on the ACRONYM mug
 	$(PY) -m cgs.simbench

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cgs.report import collect, report
@@ -35,7 +36,7 @@ def test_table2_job_metrics_and_skip_on_rerun(
         20,
         "table2",
     )
-    assert m["n_targets"] == 4 and m["n_objects"] == 1 and m["sim"] == "paper"
+    assert m["n_targets"] == 4 and m["sim"] == "paper"
     assert m["n_executed"] <= 4 * 2
     for key in ("success_rate", "kept_ratio", "coverage", "precision"):
         v, (lo, hi) = m[key]["value"], m[key]["ci95"]
@@ -45,6 +46,13 @@ def test_table2_job_metrics_and_skip_on_rerun(
     rows = list(csv.DictReader((out / "per_target.csv").open()))
     assert len(rows) == 4 and all(int(r["sampled"]) == 20 for r in rows)
     assert sum(int(r["executed"]) for r in rows) == m["n_executed"]
+    assert m["n_objects"] == len({r["object_id"] for r in rows})
+    # The executed grasps are kept, target by target, with their verdicts.
+    ex = np.load(out / "executed.npz")
+    assert ex["poses"].shape == (m["n_executed"], 4, 4) and len(ex["success"]) == m["n_executed"]
+    for r in rows:
+        sel = ex["target"] == int(r["target"])
+        assert sel.sum() == int(r["executed"]) and ex["success"][sel].sum() == int(r["successes"])
     assert json.loads((out / "metrics.json").read_text())["key"] == m["key"]
     assert not (out / "targets.partial.jsonl").exists()
     # The same job again is skipped; another budget is not.
@@ -54,13 +62,37 @@ def test_table2_job_metrics_and_skip_on_rerun(
     assert not other.get("skipped") and other["budget"] == 10
 
 
+def test_few_areas_are_spread_over_every_object(hydra_ctx: None, tiny_store: Path) -> None:
+    from cgs.data import CongStore
+    from cgs.evaluation.targets import select_targets
+
+    store = CongStore(tiny_store, split="all")
+    every = select_targets(store, "all", 10**6, "constrained")
+    few = select_targets(store, "all", 2 * len(every), "constrained")
+    assert len(every) >= 2 and set(few) == set(every)
+
+
+def test_report_picture_draws_what_each_sampler_executed(
+    hydra_ctx: None, tiny_store: Path, tmp_path: Path
+) -> None:
+    from cgs.report import main
+
+    for sampler in ("antipodal", "antipodal_free"):
+        _run(
+            tiny_store, tmp_path / sampler, f"sampler={sampler}", "budget=20", "benchmark.split=all"
+        )
+    png = tmp_path / "demo.png"
+    main([str(tmp_path), "--picture", str(png)])
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+
+
 def test_interrupted_job_resumes_from_finished_objects(
     hydra_ctx: None, tiny_store: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     import cgs.evaluation.protocol as protocol
 
     args = ("sampler=antipodal_free", "budget=8", "benchmark.split=all", "benchmark.top_k=1")
-    args += ("benchmark.num_areas=34",)  # the first object's 32 areas and 2 of the second
+    args += ("benchmark.num_areas=34",)  # spread over every object of the store
     full = _run(tiny_store, tmp_path / "full", *args)
     assert full["n_objects"] >= 2
     calls: list[int] = []

@@ -6,8 +6,9 @@ use into ``benchmark_set.path`` (``conf/benchmark.yaml``) and cached. For each t
 sample ``budget`` grasps (timed: sampling + scoring), keep those whose center point lies within
 ``benchmark.on_target_d`` of the area (kept ratio), execute the ``top_k`` best in the MuJoCo
 shake test (success rate); ``benchmark=table3`` runs the real-robot protocol instead
-(:mod:`cgs.evaluation.protocol`). Each job writes ``metrics.json``, ``per_target.csv`` and
-``benchmark.png`` into its folder; a job whose folder already holds the results of the same
+(:mod:`cgs.evaluation.protocol`). Each job writes ``metrics.json``, ``per_target.csv``,
+``benchmark.png`` and ``executed.npz`` (Table II: the executed grasps and their outcomes) into
+its folder; a job whose folder already holds the results of the same
 configuration is skipped, and an interrupted job resumes from its finished objects.
 """
 
@@ -28,7 +29,7 @@ from omegaconf import DictConfig, OmegaConf
 from cgs.benchmark_config import MODES, BenchmarkConfig
 from cgs.schemas import register_all
 
-OUTPUTS = ("metrics.json", "per_target.csv", "benchmark.png")
+OUTPUTS = ("metrics.json", "per_target.csv", "benchmark.png", "executed.npz")
 """The files a benchmark job writes into its folder."""
 
 PARTIAL = "targets.partial.jsonl"
@@ -222,7 +223,19 @@ def _model_name(cfg: DictConfig, sampler: Any) -> str:
 
 
 def _write(out: Path, metrics: dict[str, Any], rows: list[dict[str, Any]]) -> None:
+    import numpy as np
+
+    from cgs.evaluation.protocol import EXECUTED_POSES, EXECUTED_SUCCESS
+
     out.mkdir(parents=True, exist_ok=True)
+    executed = [(r["target"], r.pop(EXECUTED_POSES, []), r.pop(EXECUTED_SUCCESS, [])) for r in rows]
+    # The executed grasps per target, object frame: what `python -m cgs.report --picture` draws.
+    np.savez_compressed(
+        out / "executed.npz",
+        target=np.asarray([t for t, p, _ in executed for _ in p], np.int64),
+        poses=np.asarray([q for _, p, _ in executed for q in p], np.float64).reshape(-1, 4, 4),
+        success=np.asarray([x for _, _, s in executed for x in s], bool),
+    )
     with (out / "per_target.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()

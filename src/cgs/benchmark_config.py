@@ -30,7 +30,7 @@ class BenchmarkConfig:
     Attributes:
         protocol: "table2" or "table3" (see :data:`PROTOCOLS`).
         split: which object split of the store to evaluate ("test" holds out objects).
-        num_areas: at most this many target areas, taken in store order (object, view, FPS
+        num_areas: at most this many target areas, spread evenly in store order (object, view, FPS
             order); the default set is sized so that all of its areas are used.
         top_k: Table II: grasps executed per target, the sampler's best by score (paper: 10).
         on_target_d: a grasp is on the target if its center point is within this many metres of

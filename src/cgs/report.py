@@ -236,6 +236,58 @@ def report(root: Path, out: Path, compare: list[str] | None = None) -> str:
     return text
 
 
+def picture(root: Path, path: Path) -> Path:
+    """Draw the grasps the constrained Table II jobs under ``root`` executed on one target.
+
+    The jobs of the smallest budget are compared; the target is the smallest area (above 5 %
+    of the cloud) that every one of them executed grasps on (:func:`cgs.viz.compare.pick_target`).
+    """
+    import numpy as np
+
+    from cgs.data import CongStore
+    from cgs.evaluation.targets import load_target
+    from cgs.viz.compare import Panel, draw_comparison_png, pick_target
+
+    jobs = [
+        j
+        for j in collect(root)
+        if j["protocol"] == "table2"
+        and j["mode"] == "constrained"
+        and (Path(j["run"]) / "executed.npz").is_file()
+    ]
+    if not jobs:
+        raise ValueError(f"--picture: no constrained Table II job with executed.npz under {root}")
+    budget = min(int(j["budget"]) for j in jobs)
+    jobs = [j for j in jobs if int(j["budget"]) == budget]
+    done = {j["model"]: dict(np.load(Path(j["run"]) / "executed.npz")) for j in jobs}
+    per_target = {
+        j["model"]: list(csv.DictReader((Path(j["run"]) / "per_target.csv").open())) for j in jobs
+    }
+    shares = {int(r["target"]): float(r["share"]) for rows in per_target.values() for r in rows}
+    index = pick_target([d["target"] for d in done.values()], shares)
+    store = CongStore(jobs[0]["store"], split="all")
+    t = load_target(store, index, "constrained", 0.02)
+    panels = []
+    for j in jobs:
+        d = done[j["model"]]
+        sel = d["target"] == index
+        row = next(r for r in per_target[j["model"]] if int(r["target"]) == index)
+        held = int(d["success"][sel].sum())
+        panels.append(
+            Panel(
+                f"{j['model']}: {held}/{int(sel.sum())} held, "
+                f"{row['kept']}/{row['sampled']} on target",
+                t.T_cam_obj @ d["poses"][sel],
+                d["success"][sel],
+            )
+        )
+    title = (
+        f"{t.object_name}, target area {shares[index]:.0%} of the cloud: the top "
+        f"{max(len(p.grasps) for p in panels)} of {budget} sampled grasps each, shake-tested"
+    )
+    return draw_comparison_png(path, t.points, t.mask, panels, title=title)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Command-line entry point."""
     parser = argparse.ArgumentParser(prog="python -m cgs.report", description=__doc__)
@@ -246,6 +298,12 @@ def main(argv: list[str] | None = None) -> None:
         "--out", type=Path, default=None, help="folder for the tables (default: dir)"
     )
     parser.add_argument("--compare", nargs=2, metavar=("A", "B"), help="Table III: test A < B")
+    parser.add_argument(
+        "--picture",
+        type=Path,
+        default=None,
+        help="also draw the grasps each constrained job executed on one target to this PNG",
+    )
     args = parser.parse_args(argv)
     if not args.dir.is_dir():
         parser.error(f"dir: no such folder {args.dir}")
@@ -255,6 +313,11 @@ def main(argv: list[str] | None = None) -> None:
         parser.error(str(err))
     print(text, end="")
     print(f"wrote the tables to {args.out or args.dir}")
+    if args.picture is not None:
+        try:
+            print(f"wrote the picture {picture(args.dir, args.picture)}")
+        except ValueError as err:
+            parser.error(str(err))
 
 
 if __name__ == "__main__":

@@ -39,6 +39,12 @@ __all__ = ["run_protocol", "summarize"]
 Rows = list[dict[str, Any]]
 
 
+EXECUTED_POSES = "_executed_poses"
+EXECUTED_SUCCESS = "_executed_success"
+"""Table II rows carry the executed grasps (object frame, flattened 4 x 4) and their outcomes
+under these keys; they are kept out of ``per_target.csv``."""
+
+
 def _sample(sampler: Any, t: Target, num: int, seed: int) -> tuple[SampleResult, float]:
     kwargs = {"positives": t.positives} if getattr(sampler, "needs_positives", False) else {}
     start = time.perf_counter()
@@ -194,6 +200,9 @@ def run_protocol(
             offset += len(g)
             if bench.protocol == "table2":
                 row["successes"] = int(s.sum())
+                # What was executed, object frame (the benchmark writes it to executed.npz).
+                row[EXECUTED_POSES] = np.asarray(g, np.float64).reshape(-1, 16).tolist()
+                row[EXECUTED_SUCCESS] = [bool(x) for x in s]
             else:
                 t = row.pop("_target")
                 _finish_table3(row, s, ends[k])

@@ -53,14 +53,17 @@ def select_targets(store: Any, split: str, num_areas: int, mode: str) -> dict[in
     Args:
         store: a :class:`cgs.data.CongStore` (split "all").
         split: the object split evaluated.
-        num_areas: at most this many areas (the first in store order).
+        num_areas: at most this many areas, spread evenly over the split in store order (so a
+            small number still visits every object).
         mode: "constrained" (every area) or "unconstrained" (one target per view: its first
             area's index stands for the whole view).
 
     Raises:
         ValueError: the split has no target areas (the message lists the areas per split).
     """
-    areas = store.split_indices(split)[:num_areas]
+    areas = store.split_indices(split)
+    if len(areas) > num_areas:
+        areas = areas[np.unique(np.linspace(0, len(areas) - 1, num_areas).round().astype(np.int64))]
     if len(areas) == 0:
         have = {k: len(store.split_indices(k)) for k in ("train", "val", "test")}
         raise ValueError(
