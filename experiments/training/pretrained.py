@@ -15,8 +15,8 @@
 4. ``experiments/training/heldout.py`` then measures the shipped models on the store's held-out
    test objects.
 
-``--steps`` and ``--epochs`` size the run (default: :data:`EPOCHS` epochs of 40 steps of
-8 clouds x 128 grasps per model, 0.4-1.2 x 10^5 grasp examples each: what the shipped models
+``--steps`` and ``--epochs`` size the run (default: :data:`EPOCHS` epochs of 100 steps of
+8 clouds x 128 grasps per model, 0.6-1.0 x 10^6 grasp examples each: what the shipped models
 got). The trainings run one after the other; on an idle 2-core machine the whole command takes
 well under the 2-hour budget (the store about 15-40 min, each model 5-25 min), on a loaded one
 proportionally longer.
@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import subprocess
 import sys
 import time
@@ -43,10 +44,13 @@ MODELS = {
 }
 """Shipped name -> ``model=`` config."""
 
-EPOCHS = {"vcgs": 3, "evaluator": 8, "graspnet": 3, "graspnet_tai": 2}
-"""Epochs of 40 steps each model shipped with (what fits the 2-hour budget on a 2-core machine,
-the evaluator given the most: ranking needs more steps than sampling; ``--epochs`` overrides
-them all)."""
+EPOCHS = {"vcgs": 10, "evaluator": 15, "graspnet": 10, "graspnet_tai": 10}
+"""Epochs of ``--steps`` (100) steps each model shipped with: what fits the 2-hour budget on a
+2-core machine with the store (``--epochs`` overrides them all)."""
+
+MODEL_OVERRIDES = {"evaluator": ["data.grasps_per_example=512"]}
+"""Per-model ``cgs.train`` overrides: the evaluator's per-grasp head is cheap beside its
+backbone pass, so 512 grasps per cloud give it 3x the examples per second of 128."""
 
 ACRONYM_STORE = "~/.cache/cgs/stores/acronym-mug-v2"
 """Where the ACRONYM sample's store is cached (``python -m cgs.generate objects=acronym ...``)."""
@@ -101,6 +105,7 @@ def train_command(model: str, run_dir: Path, args: argparse.Namespace) -> list[s
         f"logger.save_dir={run_dir}",
         f"hydra.run.dir={run_dir}",
         f"seed={args.seed}",
+        *MODEL_OVERRIDES.get(model, []),
         *args.extra,
     ]
 
@@ -136,7 +141,7 @@ def plot_curves(run_dir: Path, out: Path, title: str) -> None:
 
 
 def store_facts(store_path: Path) -> dict:
-    from cgs.data.store import read_store_attrs
+    from cgs.data.store import CongStore, read_store_attrs
 
     attrs = read_store_attrs(store_path)
     size = sum(p.stat().st_size for p in store_path.rglob("*") if p.is_file())
@@ -146,7 +151,7 @@ def store_facts(store_path: Path) -> dict:
         "config_hash": attrs.get("config_hash"),
         "bytes": size,
         "examples": summary.get("examples"),
-        "objects": summary.get("objects"),
+        "objects": summary.get("objects") or CongStore(store_path).counts["objects"],
         "label_method": attrs.get("label_method"),
         "code_version": attrs.get("code_version"),
         "created": attrs.get("created"),
@@ -160,6 +165,7 @@ def write_card(
     seconds: float,
     facts: dict,
     extra: list[dict] | None = None,
+    load: str = "not recorded",
 ) -> None:
     from omegaconf import OmegaConf
 
@@ -172,6 +178,7 @@ def write_card(
     params = sum(p.numel() for p in model.parameters())
     size = (REPO / "src" / "cgs" / "pretrained" / f"{name}.ckpt").stat().st_size
     val = {k: round(v, 4) for k, v in sorted(metrics.items()) if k.startswith("val/")}
+    sim_note = f"\n  {SIM_NOTE}" if SIM_NOTE else ""
     extra_lines = "".join(
         f"\n- **Also trained on** `{e['path']}` (`data.extra_paths`), config hash "
         f"`{e['config_hash']}`, {e['bytes'] / 1e6:.1f} MB, {e['examples']} examples, "
@@ -183,13 +190,12 @@ def write_card(
 - **Model**: `{cfg.model._target_}` input_mode `{cfg.model.input_mode}`, arch `{cfg.model.arch}`,
   {params:,} parameters; file `{name}.ckpt`, {size / 1e6:.1f} MB (weights + hyperparameters only).
 - **Command** (from the repository root; `make pretrained` runs it):
-  `{" ".join(command)}`
+  `{shlex.join(command)}`
 - **Data**: `{facts["path"]}`, config hash `{facts["config_hash"]}`, {facts["bytes"] / 1e6:.1f} MB,
   {facts["examples"]} examples, labels `{facts["label_method"]}` (shake test `conf/sim/paper.yaml`
-  as of {facts["code_version"]}; store created {facts["created"]}).
-  {SIM_NOTE}{extra_lines}
+  as of {facts["code_version"]}; store created {facts["created"]}).{sim_note}{extra_lines}
 - **Code**: commit `{git_commit()}`.
-- **Training**: {seconds / 60:.1f} min wall on this 2-core CPU (shared with other jobs), seed
+- **Training**: {seconds / 60:.1f} min wall on a 2-core CPU (load average {load} while it ran), seed
   {cfg.seed}, {cfg.trainer.max_epochs} epochs x {cfg.trainer.limit_train_batches} steps of
   {cfg.data.batch_size} clouds x {cfg.data.grasps_per_example} grasps.
 - **Final validation metrics** (val objects, {cfg.trainer.limit_val_batches} batches): `{json.dumps(val)}`
@@ -216,7 +222,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--models", nargs="*", default=list(MODELS))
     ap.add_argument("--epochs", type=int, default=0, help="0: the shipped EPOCHS per model")
-    ap.add_argument("--steps", type=int, default=40)
+    ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--val-batches", type=int, default=8)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--runs", default=str(REPO / "runs" / "pretrained"))
@@ -237,7 +243,7 @@ def main() -> None:
     env.setdefault("WANDB_MODE", "offline")
     extra = acronym_store(Path(args.acronym), env)
     if extra is not None:
-        args.extra = [f"data.extra_paths=[{ACRONYM_STORE}]", *args.extra]
+        args.extra = [f'data.extra_paths=["{ACRONYM_STORE}"]', *args.extra]
     for name in args.models:
         run_dir = Path(args.runs) / name
         done = run_dir / "metrics.json"
@@ -247,8 +253,8 @@ def main() -> None:
             full = [sys.executable, *cmd[1:]]
             if last.is_file():
                 full.append(f"ckpt_path={last}")
-            print("$", " ".join(cmd), flush=True)
-            t0 = time.perf_counter()
+            print("$", shlex.join(cmd), flush=True)
+            t0, load0 = time.perf_counter(), os.getloadavg()[0]
             out = subprocess.run(
                 full, cwd=REPO, env=env, capture_output=False, text=True, stdout=subprocess.PIPE
             )
@@ -260,6 +266,7 @@ def main() -> None:
             if tfile.is_file():
                 prev = float(tfile.read_text())
             tfile.write_text(str(prev + seconds))
+            (run_dir / "load_average.txt").write_text(f"{load0:.1f} - {os.getloadavg()[0]:.1f}")
             metrics = json.loads(out.stdout.strip().splitlines()[-1])
             done.write_text(json.dumps(metrics, indent=1, sort_keys=True))
         seconds = float((run_dir / "train_seconds.txt").read_text())
@@ -270,7 +277,9 @@ def main() -> None:
         data_cfg = OmegaConf.load(run_dir / ".hydra" / "config.yaml").data
         data_path = Path(str(data_cfg.path)).expanduser()
         extras = [store_facts(Path(str(p)).expanduser()) for p in data_cfg.get("extra_paths", [])]
-        write_card(name, run_dir, cmd, seconds, store_facts(data_path), extras)
+        lfile = run_dir / "load_average.txt"
+        load = lfile.read_text().strip() if lfile.is_file() else "not recorded"
+        write_card(name, run_dir, cmd, seconds, store_facts(data_path), extras, load)
         plot_curves(run_dir, REPO / "experiments" / "training" / f"{name}_curves.png", name)
         print(f"{name}: exported, {seconds / 60:.1f} min", flush=True)
 

@@ -167,3 +167,30 @@ def test_a_custom_gripper_from_yaml_works(tmp_path) -> None:
         evaluate_grasps(
             box_object(), good_box_grasp()[None], cfg, workers=1, progress=False, gripper="nope"
         )
+
+
+def test_tapered_fingers_follow_the_panda_finger_profile() -> None:
+    """finger_shape=tapered: the inner face is the box's at the tip, 2.5 mm back at the base,
+    18 mm wide at the tip; a centred box grasp still holds and a miss is still empty."""
+    import dataclasses
+
+    from cgs.geometry import get_gripper
+    from cgs.sim.model import tapered_finger
+
+    panda = get_gripper("panda")
+    for link, sign in (("finger_pos", 1.0), ("finger_neg", -1.0)):
+        v = tapered_finger(panda, link)
+        box = panda.box(link)
+        inner = v[np.argmin(sign * v[:, 0])]
+        tip, base = v[v[:, 2] == box.max[2]], v[v[:, 2] == box.min[2]]
+        assert np.isclose(np.abs(tip[:, 0]).min(), 0.0399)
+        assert np.isclose(np.abs(base[:, 0]).min(), 0.0399 + 0.0025)
+        assert np.isclose(np.abs(tip[:, 1]).max(), 0.009) and np.isclose(inner[2], box.max[2])
+    cfg = dataclasses.replace(load_sim_config("paper"), finger_shape="tapered")
+    far = grasp_at(np.array([0.5, 0.0, 0.0]), np.array([-1.0, 0, 0]), np.array([0, 1.0, 0]))
+    res = evaluate_grasps(
+        box_object(), np.stack([good_box_grasp(), far]), cfg, workers=1, progress=False
+    )
+    assert res.outcome.tolist() == [Outcome.SUCCESS, Outcome.EMPTY], res.summary()
+    with pytest.raises(ValueError, match="finger_shape: expected one of"):
+        dataclasses.replace(cfg, finger_shape="round")

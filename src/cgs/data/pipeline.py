@@ -85,6 +85,8 @@ def config_hash(cfg: GenerateConfig) -> str:
         d.pop("sim", None)
     if d.get("gripper") == "panda":  # stores made before the field existed keep their hash
         d.pop("gripper")
+    if (d.get("sim") or {}).get("finger_shape") == "box":  # ditto: the default finger shape
+        d["sim"].pop("finger_shape")
     d["label"].pop("workers", None)
     return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
 

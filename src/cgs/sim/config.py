@@ -36,6 +36,9 @@ CRITERIA = ("both_fingers", "between_fingers")
 INTEGRATORS = ("Euler", "implicit", "implicitfast", "RK4")
 SOLVERS = ("Newton", "CG", "PGS")
 CONES = ("elliptic", "pyramidal")
+FINGER_SHAPES = ("box", "tapered")
+"""Finger collision geometry: the gripper's finger box, or that box with the inner face sloping
+back toward the palm and narrowing toward the tip (``finger_profile`` of the gripper YAML)."""
 
 
 def steps_for(duration: float, timestep: float) -> int:
@@ -188,6 +191,7 @@ class SimConfig:
     finger_kv: float = 20.0
     finger_armature: float = 0.01
     finger_friction_scale: float = 1.0
+    finger_shape: str = "box"
     couple_fingers: bool = True
     closing_speed: float = 0.05
     closing_force: float = 20.0
@@ -255,6 +259,11 @@ class SimConfig:
             v = float(getattr(self, k))
             if not (v >= 0 and math.isfinite(v)):
                 raise ValueError(f"SimConfig.{k}: expected a finite number >= 0, got {v}")
+        if self.finger_shape not in FINGER_SHAPES:
+            raise ValueError(
+                f"SimConfig.finger_shape: expected one of {list(FINGER_SHAPES)}, "
+                f"got {self.finger_shape!r}"
+            )
         if self.timestep > 0.01:
             raise ValueError(
                 f"SimConfig.timestep: expected <= 0.01 s for stable contacts, got {self.timestep}"

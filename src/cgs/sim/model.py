@@ -86,6 +86,32 @@ def _contact_attrs(cfg: SimConfig, friction: float, solref: tuple[float, float])
     )
 
 
+def tapered_finger(gripper: GripperSpec, link: str) -> np.ndarray:
+    """(8, 3) vertices of a finger whose inner face slopes back toward the palm and narrows
+    toward the tip, grasp frame, fingers open.
+
+    The gripper YAML's ``finger_profile`` gives ``base_inset`` (m the inner face lies behind the
+    box's face at the finger's base; 0 at the tip) and ``tip_half_width`` (the half width in y
+    at the tip; the box's at the base). Without it the finger is its box.
+    """
+    b = gripper.box(link)
+    prof = gripper.extra.get("finger_profile", {})
+    inset = float(prof.get("base_inset", 0.0))
+    hw_base = float(b.half_size[1])
+    hw_tip = float(prof.get("tip_half_width", hw_base))
+    inner_pos = b.center[0] < 0  # finger_neg: the inner face is at max x
+    x_in = float(b.max[0] if inner_pos else b.min[0])
+    x_out = float(b.min[0] if inner_pos else b.max[0])
+    step = inset if inner_pos else -inset  # back toward the outside at the base
+    z0, z1 = float(b.min[2]), float(b.max[2])
+    yc = float(b.center[1])
+    verts = []
+    for z, hw, xi in ((z0, hw_base, x_in - step), (z1, hw_tip, x_in)):
+        for y in (yc - hw, yc + hw):
+            verts += [(xi, y, z), (x_out, y, z)]
+    return np.asarray(verts, np.float64)
+
+
 def scene_xml(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> str:
     """MJCF text of the scene (fingers open, hand at the identity pose), in the body frame:
     object geometry shifted by ``-obj.center``."""
@@ -140,14 +166,23 @@ def scene_xml(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> str:
 
     def finger(link: str, sign: float) -> str:
         b = gripper.box(link)
+        if cfg.finger_shape == "tapered":
+            assets.append(
+                f'<mesh name="{link}_mesh" vertex="{_f(tapered_finger(gripper, link))}"/>'
+            )
+            shape = f'type="mesh" mesh="{link}_mesh"'
+        else:
+            shape = f'type="box" size="{_f(b.half_size)}" pos="{_f(b.center)}"'
         return (
             f'<body name="{link}">'
             f'<joint name="{link}" type="slide" axis="{_f([-sign, 0, 0])}" range="0 {travel:.9g}" '
             f'limited="true" armature="{cfg.finger_armature:.9g}" damping="0"/>'
-            f'<geom name="{link}" type="box" size="{_f(b.half_size)}" pos="{_f(b.center)}" '
+            f'<geom name="{link}" {shape} '
             f'mass="{gripper.finger_mass:.9g}" {_HAND_BITS} {cattr} rgba="0.6 0.6 0.65 1"/>'
             f"</body>"
         )
+
+    fingers = finger(FINGER_POS, 1.0) + finger(FINGER_NEG, -1.0)
 
     couple = (
         f'<equality><joint joint1="{FINGER_NEG}" joint2="{FINGER_POS}" polycoef="0 1 0 0 0" '
@@ -177,8 +212,7 @@ def scene_xml(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> str:
       <body name="{HAND}">
         {"".join(joints)}
         {"".join(hgeoms)}
-        {finger(FINGER_POS, 1.0)}
-        {finger(FINGER_NEG, -1.0)}
+        {fingers}
       </body>
     </body>
   </worldbody>
