@@ -22,5 +22,6 @@ hidden: 128             # fast only
 local: true             # fast only: PointNet over the points near the gripper, gripper frame
 local_anchors: gripper  # fast only: near the center point, both finger pads and the palm (or: center)
 local_points: 16        # fast only: points per anchor
+occupancy: true         # fast only: cloud points per cell of a 6x3x5 grid over the gripper's swept volume
 local_dim: 64
 num_points: 1024

@@ -44,7 +44,7 @@ MODELS = {
 }
 """Shipped name -> ``model=`` config."""
 
-EPOCHS = {"vcgs": 10, "evaluator": 15, "graspnet": 10, "graspnet_tai": 10}
+EPOCHS = {"vcgs": 10, "evaluator": 8, "graspnet": 8, "graspnet_tai": 6}
 """Epochs of ``--steps`` (100) steps each model shipped with: what fits the 2-hour budget on a
 2-core machine with the store (``--epochs`` overrides them all)."""
 

@@ -159,3 +159,26 @@ def test_evaluator_sees_what_lies_under_a_finger_pad() -> None:
     assert not torch.allclose(feats["gripper", "before"], feats["gripper", "after"])
     with pytest.raises(ValueError, match="local_anchors: expected one of"):
         OnePassEvaluator(local_anchors="fingers")
+
+
+def test_evaluator_occupancy_counts_points_in_gripper_cells() -> None:
+    """The occupancy grid counts cloud points per cell of the gripper frame, any grasp pose."""
+    from cgs.geometry import random_rotations
+    from cgs.models.components.onepass import OCCUPANCY_GRID, gripper_region
+
+    lo, hi = gripper_region("panda")
+    assert np.allclose(lo, (-0.0664, -0.0316, 0.046)) and np.allclose(hi, (0.0664, 0.0316, 0.1122))
+    net = OnePassEvaluator(center_input=False, occupancy=True).eval()
+    # 3 points between the pads at the center point, 2 under the +x pad, 1 far outside.
+    local = torch.tensor(
+        [[0.0, 0.0, 0.089]] * 3 + [[0.05, 0.0, 0.09]] * 2 + [[0.5, 0.0, 0.0]], dtype=torch.float32
+    )
+    rot = torch.as_tensor(random_rotations(1, 0)[0], dtype=torch.float32)
+    t = torch.tensor([0.3, -0.2, 0.1])
+    cloud = (local @ rot.T + t)[None]  # the same points placed at the grasp pose
+    with torch.no_grad():
+        occ = net._occupancy(cloud, rot[None, None], t[None, None])
+    counts = torch.expm1(occ).round().reshape(OCCUPANCY_GRID)
+    assert counts.sum() == 5 and counts.max() == 3
+    ix = ((np.array([0.05, 0.0, 0.09]) - lo) / (hi - lo) * np.array(OCCUPANCY_GRID)).astype(int)
+    assert counts[tuple(ix)] == 2

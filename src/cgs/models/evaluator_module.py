@@ -98,6 +98,8 @@ class GraspEvaluatorModule(OptimMixin):
         local_dim: local PointNet width (``fast`` only).
         local_anchors: ``"gripper"`` (center point, finger pads, palm face) or ``"center"``
             (``fast`` only; see :func:`cgs.models.components.onepass.gripper_anchors`).
+        occupancy: score from a coarse occupancy grid of the cloud in the gripper frame too
+            (``fast`` only; see :class:`cgs.models.components.onepass.OnePassEvaluator`).
         num_points: N, points per cloud the network was trained on.
         format_version: checkpoint format (set by the code, not by users).
     """
@@ -123,6 +125,7 @@ class GraspEvaluatorModule(OptimMixin):
         local_points: int = 32,
         local_dim: int = 64,
         local_anchors: str = "gripper",
+        occupancy: bool = False,
         num_points: int = 1024,
         format_version: int = FORMAT_VERSION,
     ) -> None:

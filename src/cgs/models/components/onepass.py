@@ -61,6 +61,24 @@ LOCAL_ANCHORS = ("gripper", "center")
 """Where the evaluator's local PointNet looks: see :func:`gripper_anchors`."""
 
 
+OCCUPANCY_GRID = (6, 3, 5)
+"""Cells of the evaluator's occupancy grid along the closing (x), pad-width (y) and approach (z)
+axes of the gripper frame."""
+
+
+def gripper_region(gripper: str) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) corners, grasp frame, of the box the evaluator's occupancy grid covers: both
+    fingers out to their outer faces, the palm's width, and from 2 cm below the palm's face to
+    the fingertips (what the closing fingers sweep and what the palm can hit)."""
+    spec = get_gripper(gripper)
+    fx = max(abs(float(spec.box(link).max[0])) for link in ("finger_pos", "finger_neg"))
+    fx = max(fx, max(abs(float(spec.box(link).min[0])) for link in ("finger_pos", "finger_neg")))
+    hands = [b for b in spec.boxes if b.link == "hand"]
+    hy = max(max(abs(float(b.min[1])), abs(float(b.max[1]))) for b in hands)
+    z0, z1 = spec.palm_z - 0.02, spec.finger_z_range[1]
+    return np.array([-fx, -hy, z0], np.float32), np.array([fx, hy, z1], np.float32)
+
+
 def gripper_anchors(gripper: str, kind: str = "gripper") -> np.ndarray:
     """Points of the open gripper, grasp frame, whose neighbourhoods decide a grasp's outcome.
 
@@ -518,6 +536,10 @@ class OnePassEvaluator(nn.Module):
         local_dim: width of the local PointNet.
         local_anchors: ``"gripper"`` (center point, both finger pads, the palm's face) or
             ``"center"`` (the center grasp point only).
+        occupancy: also score from how many cloud points fall in each cell of a coarse grid
+            (:data:`OCCUPANCY_GRID`) over the gripper's swept volume
+            (:func:`gripper_region`), gripper frame: points between the pads, inside a finger
+            or at the palm say empty, collision or a hold directly.
     """
 
     def __init__(
@@ -533,6 +555,7 @@ class OnePassEvaluator(nn.Module):
         local_points: int = 32,
         local_dim: int = 64,
         local_anchors: str = "gripper",
+        occupancy: bool = False,
     ) -> None:
         super().__init__()
         if local_anchors not in LOCAL_ANCHORS:
@@ -557,6 +580,14 @@ class OnePassEvaluator(nn.Module):
             "anchors", torch.as_tensor(gripper_anchors(gripper, local_anchors)), persistent=False
         )
         width = hidden + 12  # rotation (9) and translation (3) of the grasp
+        self.occupancy = bool(occupancy)
+        if self.occupancy:
+            lo, hi = gripper_region(gripper)
+            self.register_buffer("region_lo", torch.as_tensor(lo), persistent=False)
+            self.register_buffer("region_hi", torch.as_tensor(hi), persistent=False)
+            cells = int(np.prod(OCCUPANCY_GRID))
+            self.occupancy_mlp = _mlp([cells, hidden])
+            width += hidden
         if self.local:
             c1 = int(sa_mlps[0][-1])
             self.point_feat = nn.Linear(c1, local_dim)
@@ -590,7 +621,7 @@ class OnePassEvaluator(nn.Module):
         else:
             pc, centroid = points, points.new_zeros(points.shape[0], 1, 3)
         code = encode_cloud(self.backbone, pc, pc.new_zeros(*pc.shape[:2], 0))
-        out = {"global": self.global_proj(code.global_feat)}
+        out = {"global": self.global_proj(code.global_feat), "points": pc}
         if self.local:
             # Each point carries the SA1 feature of its nearest SA1 centre.
             nearest = torch.cdist(pc, code.centres[0]).argmin(-1)  # (B, N)
@@ -629,8 +660,33 @@ class OnePassEvaluator(nn.Module):
         ]
         if self.local:
             parts.append(self._local(enc, rot, t))
+        if self.occupancy:
+            parts.append(self.occupancy_mlp(self._occupancy(enc["points"], rot, t)))
         h = self.score_mlp(torch.cat(parts, dim=-1))
         return self.head(h)[..., 0]
+
+    def _occupancy(self, pc: torch.Tensor, rot: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+        """(B, G, cells) log(1 + points per cell) of the gripper-frame grid."""
+        b, gsz = t.shape[:2]
+        grid = torch.as_tensor(OCCUPANCY_GRID, device=pc.device)
+        cells = int(np.prod(OCCUPANCY_GRID))
+        lo, hi = self.region_lo.to(pc.dtype), self.region_hi.to(pc.dtype)
+        out = []
+        step = max(1, 2**21 // max(1, pc.shape[1]))  # bounded memory: 2 M points at a time
+        for s in range(0, gsz, step):
+            r, tt = rot[:, s : s + step], t[:, s : s + step]
+            local = torch.einsum("bgji,bnj->bgni", r, pc) - torch.einsum("bgji,bgj->bgi", r, tt)[
+                :, :, None
+            ]
+            u = (local - lo) / (hi - lo)  # [0, 1) inside the region
+            inside = ((u >= 0) & (u < 1)).all(-1)
+            cell = (u.clamp(0, 0.999999) * grid).long()
+            idx = (cell[..., 0] * grid[1] + cell[..., 1]) * grid[2] + cell[..., 2]
+            idx = torch.where(inside, idx, torch.full_like(idx, cells))  # outside: a spare bin
+            counts = torch.zeros(*idx.shape[:2], cells + 1, dtype=pc.dtype, device=pc.device)
+            counts.scatter_add_(-1, idx, torch.ones_like(idx, dtype=pc.dtype))
+            out.append(torch.log1p(counts[..., :cells]))
+        return torch.cat(out, dim=1)
 
     def _local(
         self, enc: dict[str, torch.Tensor], rot: torch.Tensor, t: torch.Tensor
