@@ -667,7 +667,7 @@ class OnePassEvaluator(nn.Module):
 
     def _occupancy(self, pc: torch.Tensor, rot: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
         """(B, G, cells) log(1 + points per cell) of the gripper-frame grid."""
-        b, gsz = t.shape[:2]
+        gsz = t.shape[1]
         grid = torch.as_tensor(OCCUPANCY_GRID, device=pc.device)
         cells = int(np.prod(OCCUPANCY_GRID))
         lo, hi = self.region_lo.to(pc.dtype), self.region_hi.to(pc.dtype)
@@ -675,9 +675,10 @@ class OnePassEvaluator(nn.Module):
         step = max(1, 2**21 // max(1, pc.shape[1]))  # bounded memory: 2 M points at a time
         for s in range(0, gsz, step):
             r, tt = rot[:, s : s + step], t[:, s : s + step]
-            local = torch.einsum("bgji,bnj->bgni", r, pc) - torch.einsum("bgji,bgj->bgi", r, tt)[
-                :, :, None
-            ]
+            local = (
+                torch.einsum("bgji,bnj->bgni", r, pc)
+                - torch.einsum("bgji,bgj->bgi", r, tt)[:, :, None]
+            )
             u = (local - lo) / (hi - lo)  # [0, 1) inside the region
             inside = ((u >= 0) & (u < 1)).all(-1)
             cell = (u.clamp(0, 0.999999) * grid).long()
