@@ -113,13 +113,14 @@ hydra:
     - hydra.sweep.dir=experiments/table2/runs
     - hydra.mode=MULTIRUN
     task:
-    - sampler=vcgs,graspnet
+    - sampler=oracle
+    - mode=constrained,unconstrained
     - budget=100
     - progress=false
   job:
     name: benchmark
     chdir: null
-    override_dirname: budget=100,progress=false,sampler=vcgs,graspnet
+    override_dirname: budget=100,mode=constrained,unconstrained,progress=false,sampler=oracle
     id: ???
     num: ???
     config_name: benchmark
@@ -133,7 +134,7 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /work/wt-bench
+    cwd: /work/main
     config_sources:
     - path: hydra.conf
       schema: pkg
@@ -149,7 +150,7 @@ hydra:
       debug: null
       experiment: null
       sim: paper
-      sampler: vcgs
+      sampler: oracle
       benchmark: default
       hydra/env: default
       hydra/callbacks: null
@@ -174,10 +175,7 @@ benchmark:
   bootstrap: 2000
   workers: 2
 sampler:
-  _target_: cgs.evaluation.samplers.LearnedSampler
-  name: vcgs
-  checkpoint: null
-  evaluator: null
+  _target_: cgs.sampling.oracle.OracleSampler
 sim:
   name: paper
   timestep: 0.002
@@ -209,6 +207,7 @@ sim:
   finger_kv: 20.0
   finger_armature: 0.01
   finger_friction_scale: 1.0
+  finger_shape: box
   couple_fingers: true
   closing_speed: 0.05
   closing_force: 20.0
@@ -259,7 +258,7 @@ out: null
 force: false
 progress: false
 benchmark_set:
-  path: ~/.cache/cgs/stores/bench-builtin14-v1
+  path: ~/.cache/cgs/stores/bench-builtin14-v2
   workers: 2
   objects:
     kind: builtin

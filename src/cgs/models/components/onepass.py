@@ -667,26 +667,28 @@ class OnePassEvaluator(nn.Module):
 
     def _occupancy(self, pc: torch.Tensor, rot: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
         """(B, G, cells) log(1 + points per cell) of the gripper-frame grid."""
-        gsz = t.shape[1]
-        grid = torch.as_tensor(OCCUPANCY_GRID, device=pc.device)
-        cells = int(np.prod(OCCUPANCY_GRID))
+        b, gsz = t.shape[:2]
+        n = pc.shape[1]
+        nx, ny, nz = OCCUPANCY_GRID
+        cells = nx * ny * nz
         lo, hi = self.region_lo.to(pc.dtype), self.region_hi.to(pc.dtype)
+        scale = torch.tensor(OCCUPANCY_GRID, dtype=pc.dtype, device=pc.device) / (hi - lo)
         out = []
-        step = max(1, 2**21 // max(1, pc.shape[1]))  # bounded memory: 2 M points at a time
+        step = max(1, 2**21 // max(1, n))  # bounded memory: 2 M points at a time
         for s in range(0, gsz, step):
             r, tt = rot[:, s : s + step], t[:, s : s + step]
-            local = (
-                torch.einsum("bgji,bnj->bgni", r, pc)
-                - torch.einsum("bgji,bgj->bgi", r, tt)[:, :, None]
-            )
-            u = (local - lo) / (hi - lo)  # [0, 1) inside the region
-            inside = ((u >= 0) & (u < 1)).all(-1)
-            cell = (u.clamp(0, 0.999999) * grid).long()
-            idx = (cell[..., 0] * grid[1] + cell[..., 1]) * grid[2] + cell[..., 2]
-            idx = torch.where(inside, idx, torch.full_like(idx, cells))  # outside: a spare bin
-            counts = torch.zeros(*idx.shape[:2], cells + 1, dtype=pc.dtype, device=pc.device)
-            counts.scatter_add_(-1, idx, torch.ones_like(idx, dtype=pc.dtype))
-            out.append(torch.log1p(counts[..., :cells]))
+            g = r.shape[1]
+            # R^T p for every grasp and point in one matrix product: (B, 3g, 3) @ (B, 3, N).
+            local = (r.transpose(-1, -2).reshape(b, g * 3, 3) @ pc.transpose(1, 2)).view(b, g, 3, n)
+            off = torch.einsum("bgji,bgj->bgi", r, tt) + lo  # R^T t, then the region's corner
+            cell = ((local - off[..., None]) * scale[:, None]).floor()  # (B, g, 3, N)
+            cx, cy, cz = cell[:, :, 0], cell[:, :, 1], cell[:, :, 2]
+            inside = (cx >= 0) & (cx < nx) & (cy >= 0) & (cy < ny) & (cz >= 0) & (cz < nz)
+            idx = torch.where(inside, (cx * ny + cy) * nz + cz, torch.full_like(cx, cells))
+            base = torch.arange(b * g, device=pc.device).view(b, g, 1) * (cells + 1)
+            counts = torch.bincount((idx.long() + base).flatten(), minlength=b * g * (cells + 1))
+            counts = counts.view(b, g, cells + 1)[..., :cells]  # the spare bin: outside
+            out.append(torch.log1p(counts.to(pc.dtype)))
         return torch.cat(out, dim=1)
 
     def _local(

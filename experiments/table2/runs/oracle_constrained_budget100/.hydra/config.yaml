@@ -17,11 +17,11 @@ sim:
   timestep: 0.002
   integrator: implicitfast
   solver: Newton
-  iterations: 30
-  ls_iterations: 10
+  iterations: 100
+  ls_iterations: 50
   cone: elliptic
   impratio: 1.0
-  noslip_iterations: 0
+  noslip_iterations: 3
   condim: 4
   torsional_friction: 0.005
   rolling_friction: 0.0001
@@ -29,11 +29,12 @@ sim:
   - 0.01
   - 1.0
   solimp:
-  - 0.8
   - 0.99
-  - 0.01
+  - 0.99
+  - 0.001
   - 0.5
   - 2.0
+  pad_penetration: 0.001
   margin: 0.0
   multiccd: true
   hand_armature: 100.0
@@ -42,11 +43,12 @@ sim:
   finger_kv: 20.0
   finger_armature: 0.01
   finger_friction_scale: 1.0
+  finger_shape: box
   couple_fingers: true
   closing_speed: 0.05
   closing_force: 20.0
   closing_settle: 0.4
-  closing_hold: 0.0
+  closing_hold: 0.1
   gravity: 9.81
   gravity_dir_obj:
   - 0.0
@@ -92,7 +94,7 @@ out: null
 force: false
 progress: false
 benchmark_set:
-  path: ~/.cache/cgs/stores/bench-builtin14-v1
+  path: ~/.cache/cgs/stores/bench-builtin14-v2
   workers: 2
   objects:
     kind: builtin

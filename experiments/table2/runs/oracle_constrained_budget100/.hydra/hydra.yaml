@@ -114,14 +114,15 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - sampler=oracle
+    - mode=constrained
     - budget=100
     - progress=False
   job:
     name: benchmark
     chdir: null
-    override_dirname: budget=100,progress=False,sampler=oracle
-    id: '1'
-    num: 1
+    override_dirname: budget=100,mode=constrained,progress=False,sampler=oracle
+    id: '0'
+    num: 0
     config_name: benchmark
     env_set: {}
     env_copy: []
@@ -133,7 +134,7 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /work/wt-bench
+    cwd: /work/main
     config_sources:
     - path: hydra.conf
       schema: pkg
@@ -144,7 +145,7 @@ hydra:
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/wt-bench/experiments/table2/runs/oracle_constrained_budget100
+    output_dir: /work/main/experiments/table2/runs/oracle_constrained_budget100
     choices:
       debug: null
       experiment: null

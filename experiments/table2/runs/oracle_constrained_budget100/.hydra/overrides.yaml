@@ -1,3 +1,4 @@
 - sampler=oracle
+- mode=constrained
 - budget=100
 - progress=False

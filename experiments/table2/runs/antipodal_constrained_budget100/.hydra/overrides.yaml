@@ -1,3 +1,0 @@
-- sampler=antipodal
-- budget=100
-- progress=False

@@ -1,3 +1,0 @@
-- sampler=antipodal
-- budget=500
-- progress=False

@@ -1,2 +1,0 @@
-- sampler=antipodal_free
-- budget=100

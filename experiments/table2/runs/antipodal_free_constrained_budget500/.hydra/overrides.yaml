@@ -1,3 +1,0 @@
-- sampler=antipodal_free
-- budget=500
-- progress=False

@@ -1,4 +1,0 @@
-- sampler=antipodal_free
-- mode=unconstrained
-- budget=100
-- progress=False

@@ -1,4 +1,0 @@
-- sampler=antipodal
-- mode=unconstrained
-- budget=100
-- progress=False

@@ -1,3 +1,0 @@
-- sampler=graspnet
-- budget=100
-- progress=False

@@ -1,0 +1,4 @@
+- sampler=oracle
+- mode=unconstrained
+- budget=100
+- progress=False

@@ -1,3 +1,0 @@
-- sampler=vcgs
-- budget=100
-- progress=False

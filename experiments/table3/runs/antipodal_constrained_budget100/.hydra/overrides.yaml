@@ -1,4 +1,0 @@
-- benchmark=table3
-- sampler=antipodal
-- mode=constrained
-- progress=False

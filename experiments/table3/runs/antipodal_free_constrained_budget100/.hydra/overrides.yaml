@@ -1,4 +1,0 @@
-- benchmark=table3
-- sampler=antipodal_free
-- mode=constrained
-- progress=False

@@ -1,4 +1,0 @@
-- benchmark=table3
-- sampler=graspnet
-- mode=constrained
-- progress=False

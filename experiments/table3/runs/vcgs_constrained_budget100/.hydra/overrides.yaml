@@ -1,4 +1,0 @@
-- benchmark=table3
-- sampler=vcgs
-- mode=constrained
-- progress=False
