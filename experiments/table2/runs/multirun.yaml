@@ -113,14 +113,14 @@ hydra:
     - hydra.sweep.dir=experiments/table2/runs
     - hydra.mode=MULTIRUN
     task:
-    - sampler=oracle
-    - mode=constrained,unconstrained
-    - budget=100
     - progress=false
+    - sampler=vcgs,graspnet,graspnet_tai
+    - mode=constrained
+    - budget=100,500,5000,10000
   job:
     name: benchmark
     chdir: null
-    override_dirname: budget=100,mode=constrained,unconstrained,progress=false,sampler=oracle
+    override_dirname: budget=100,500,5000,10000,mode=constrained,progress=false,sampler=vcgs,graspnet,graspnet_tai
     id: ???
     num: ???
     config_name: benchmark
@@ -150,7 +150,7 @@ hydra:
       debug: null
       experiment: null
       sim: paper
-      sampler: oracle
+      sampler: vcgs
       benchmark: default
       hydra/env: default
       hydra/callbacks: null
@@ -175,7 +175,10 @@ benchmark:
   bootstrap: 2000
   workers: 2
 sampler:
-  _target_: cgs.sampling.oracle.OracleSampler
+  _target_: cgs.evaluation.samplers.LearnedSampler
+  name: vcgs
+  checkpoint: null
+  evaluator: null
 sim:
   name: paper
   timestep: 0.002

@@ -113,10 +113,10 @@ hydra:
     - hydra.sweep.dir=experiments/table2/runs
     - hydra.mode=MULTIRUN
     task:
+    - progress=False
     - sampler=oracle
     - mode=constrained
     - budget=100
-    - progress=False
   job:
     name: benchmark
     chdir: null

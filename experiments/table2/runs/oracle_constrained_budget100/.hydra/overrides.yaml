@@ -1,4 +1,4 @@
+- progress=False
 - sampler=oracle
 - mode=constrained
 - budget=100
-- progress=False

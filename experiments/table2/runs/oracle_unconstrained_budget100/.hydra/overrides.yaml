@@ -1,4 +1,4 @@
+- progress=False
 - sampler=oracle
 - mode=unconstrained
 - budget=100
-- progress=False
