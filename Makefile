@@ -48,8 +48,8 @@ format: setup ## Apply ruff fixes and formatting
 
 demo: setup ## End to end: the shipped vcgs, graspnet and antipodal on held-out built-in objects, a table and a picture
 	rm -rf $(DEMO_DIR)
-	$(PY) -m cgs.benchmark -m benchmark=demo sampler=vcgs,graspnet,antipodal mode=constrained \
-		budget=100 hydra.sweep.dir=$(DEMO_DIR)
+	$(PY) -m cgs.benchmark -m benchmark=demo benchmark_set=demo sampler=vcgs,graspnet,antipodal \
+		mode=constrained budget=100 hydra.sweep.dir=$(DEMO_DIR)
 	$(PY) -m cgs.report $(DEMO_DIR) --picture $(DEMO_DIR)/demo.png
 
 bench-sim: setup ## Shake-test throughput (grasps/s) on a primitive and on the ACRONYM mug

@@ -3,6 +3,7 @@
 # Parallel jobs: hydra/launcher=joblib (local) or hydra/launcher=slurm (cluster).
 defaults:
   - benchmark: default
+  - benchmark_set: default
   - sampler: vcgs
   - sim: paper
   - _self_
@@ -22,19 +23,8 @@ out: null
 force: false
 progress: true
 
-# The default benchmark set: 14 built-in objects (one per family) drawn from master seed 1,
-# never seen in training (the training stores draw theirs from seed 0: other shapes), 600
-# shake-tested candidate grasps each, 3 views x 10 FPS target areas (r ~ U[0, R], R the
-# bounding-box diagonal: the paper's recipe); every object in the test split. Generated on
-# first use (about 2-4 min on 2 cores) and cached; fields are those of `python -m cgs.generate`.
-benchmark_set:
-  path: ~/.cache/cgs/stores/bench-builtin14-v2  # v2: the shake test's settings are in its hash
-  workers: 2
-  objects: {kind: builtin, count: 14, seed: 1}
-  grasps: {num_candidates: 600, hard_negatives: 0}
-  render: {views: 3}
-  cong: {num_queries: 10}
-  split: {val_fraction: 0.0, test_fraction: 0.99}
+# The default benchmark set (conf/benchmark_set/default.yaml): 14 held-out built-in objects,
+# generated on first use (resumable) and cached; benchmark_set=demo is make demo's 5 objects.
 
 hydra:
   run:

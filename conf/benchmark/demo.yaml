@@ -1,6 +1,6 @@
-# make demo: the Table II protocol on 70 of the default set's 420 target areas, spread evenly
-# over its 14 held-out objects (5 each); top-10 executed.
+# make demo: the Table II protocol on 75 target areas spread evenly over the set
+# (benchmark_set=demo: 5 held-out objects x 3 views x 10 areas, 15 per object); top-10 executed.
 defaults:
   - default
   - _self_
-num_areas: 70
+num_areas: 75
