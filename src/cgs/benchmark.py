@@ -229,11 +229,11 @@ def _write(out: Path, metrics: dict[str, Any], rows: list[dict[str, Any]]) -> No
 
     out.mkdir(parents=True, exist_ok=True)
     executed = [(r["target"], r.pop(EXECUTED_POSES, []), r.pop(EXECUTED_SUCCESS, [])) for r in rows]
-    # The executed grasps per target, object frame: what `python -m cgs.report --picture` draws.
+    # The executed grasps per target, object frame (float32: 0.1 um), what `cgs.report --picture` draws.
     np.savez_compressed(
         out / "executed.npz",
         target=np.asarray([t for t, p, _ in executed for _ in p], np.int64),
-        poses=np.asarray([q for _, p, _ in executed for q in p], np.float64).reshape(-1, 4, 4),
+        poses=np.asarray([q for _, p, _ in executed for q in p], np.float32).reshape(-1, 4, 4),
         success=np.asarray([x for _, _, s in executed for x in s], bool),
     )
     with (out / "per_target.csv").open("w", newline="") as f:

@@ -277,7 +277,7 @@ def picture(root: Path, path: Path) -> Path:
             Panel(
                 f"{j['model']}: {held}/{int(sel.sum())} held, "
                 f"{row['kept']}/{row['sampled']} on target",
-                t.T_cam_obj @ d["poses"][sel],
+                t.T_cam_obj @ d["poses"][sel].astype(np.float64),
                 d["success"][sel],
             )
         )
