@@ -31,6 +31,7 @@ HOST = {
     "objects": "generate",
     "benchmark": "benchmark",
     "sampler": "benchmark",
+    "benchmark_set": "benchmark",
     "target": "sample",
 }
 
@@ -93,6 +94,14 @@ def test_group_option_composes_and_instantiates(
         overrides += ["trainer.accelerator=cpu", "trainer.precision=32-true"]
     cfg = _resolve_runtime(_compose(host, overrides), tmp_path)
     node = cfg[group]
+    if group == "benchmark_set":
+        # A store description (cgs.generate's fields): building its config validates it.
+        from cgs.train import store_config
+
+        gcfg = store_config(node)
+        assert type(gcfg).__name__ == "GenerateConfig"
+        assert Path(gcfg.out) == Path(node.path).expanduser()
+        return
     if "_target_" in node:
         obj = instantiate(node)
         assert obj is not None

@@ -114,13 +114,13 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - progress=false
-    - sampler=vcgs,graspnet,graspnet_tai
-    - mode=constrained
-    - budget=100,500,5000,10000
+    - sampler=antipodal,antipodal_free
+    - mode=constrained,unconstrained
+    - budget=100
   job:
     name: benchmark
     chdir: null
-    override_dirname: budget=100,500,5000,10000,mode=constrained,progress=false,sampler=vcgs,graspnet,graspnet_tai
+    override_dirname: budget=100,mode=constrained,unconstrained,progress=false,sampler=antipodal,antipodal_free
     id: ???
     num: ???
     config_name: benchmark
@@ -151,6 +151,7 @@ hydra:
       experiment: null
       sim: paper
       sampler: vcgs
+      benchmark_set: default
       benchmark: default
       hydra/env: default
       hydra/callbacks: null
@@ -174,6 +175,23 @@ benchmark:
   max_sampled: 50
   bootstrap: 2000
   workers: 2
+benchmark_set:
+  path: ~/.cache/cgs/stores/bench-builtin14-v2
+  workers: 2
+  objects:
+    kind: builtin
+    count: 14
+    seed: 1
+  grasps:
+    num_candidates: 600
+    hard_negatives: 0
+  render:
+    views: 3
+  cong:
+    num_queries: 10
+  split:
+    val_fraction: 0.0
+    test_fraction: 0.99
 sampler:
   _target_: cgs.evaluation.samplers.LearnedSampler
   name: vcgs
@@ -260,20 +278,3 @@ seed: 0
 out: null
 force: false
 progress: false
-benchmark_set:
-  path: ~/.cache/cgs/stores/bench-builtin14-v2
-  workers: 2
-  objects:
-    kind: builtin
-    count: 14
-    seed: 1
-  grasps:
-    num_candidates: 600
-    hard_negatives: 0
-  render:
-    views: 3
-  cong:
-    num_queries: 10
-  split:
-    val_fraction: 0.0
-    test_fraction: 0.99
