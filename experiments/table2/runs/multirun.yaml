@@ -115,12 +115,12 @@ hydra:
     task:
     - progress=false
     - sampler=antipodal,antipodal_free
-    - mode=constrained,unconstrained
-    - budget=100
+    - mode=constrained
+    - budget=500
   job:
     name: benchmark
     chdir: null
-    override_dirname: budget=100,mode=constrained,unconstrained,progress=false,sampler=antipodal,antipodal_free
+    override_dirname: budget=500,mode=constrained,progress=false,sampler=antipodal,antipodal_free
     id: ???
     num: ???
     config_name: benchmark
@@ -273,7 +273,7 @@ sim:
   pose_noise_rad: 0.0
 store: null
 mode: constrained
-budget: 100
+budget: 500
 seed: 0
 out: null
 force: false

@@ -1,0 +1,4 @@
+- progress=False
+- sampler=antipodal
+- mode=constrained
+- budget=500

@@ -1,0 +1,4 @@
+- progress=False
+- sampler=antipodal_free
+- mode=constrained
+- budget=500

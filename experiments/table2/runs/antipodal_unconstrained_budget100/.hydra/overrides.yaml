@@ -1,0 +1,4 @@
+- progress=False
+- sampler=antipodal
+- mode=unconstrained
+- budget=100

@@ -1,0 +1,4 @@
+- progress=False
+- sampler=graspnet_tai
+- mode=constrained
+- budget=5000

@@ -1,0 +1,4 @@
+- progress=False
+- sampler=graspnet
+- mode=unconstrained
+- budget=5000

@@ -1,0 +1,4 @@
+- progress=False
+- sampler=vcgs
+- mode=unconstrained
+- budget=100
