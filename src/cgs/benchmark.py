@@ -109,7 +109,7 @@ def open_store(cfg: DictConfig) -> Any:
     assert isinstance(node, dict)
     node["path"] = str(Path(str(node["path"])).expanduser())
     print(f"benchmark set: {node['path']} (generated on first use; resumable)", flush=True)
-    return CongStore(ensure_store(node, command="python -m cgs.benchmark (default benchmark set)"))
+    return CongStore(ensure_store(node, command="python -m cgs.benchmark (its benchmark set)"))
 
 
 def job_key(cfg: DictConfig, store: Any, budget: int, seed: int) -> str:
