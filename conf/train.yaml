@@ -16,8 +16,8 @@ ckpt_path: null
 test: false
 
 # The default training store: 48 built-in objects (14 families), 700 grasps each labelled by
-# the shake test (conf/sim/<store.sim>.yaml; v1 of it trained the shipped weights, before the
-# shake-test fix), 16 views, 50 target areas per view; 10 % of the objects
+# the shake test (conf/sim/<store.sim>.yaml; v2 trained the shipped weights, with the ACRONYM
+# mug beside it: make pretrained), 16 views, 50 target areas per view; 10 % of the objects
 # held out for val, 10 % for test. Generated on first use when data.path is left at its
 # default (resumable; see the README for its size and generation time). Fields are those of
 # `python -m cgs.generate` (conf/generate.yaml).
