@@ -124,7 +124,7 @@ class GraspEvaluatorModule(OptimMixin):
         local: bool = True,
         local_points: int = 32,
         local_dim: int = 64,
-        local_anchors: str = "gripper",
+        local_anchors: str = "center",
         occupancy: bool = False,
         num_points: int = 1024,
         format_version: int = FORMAT_VERSION,

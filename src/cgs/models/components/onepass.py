@@ -535,11 +535,13 @@ class OnePassEvaluator(nn.Module):
         local_points: k, points nearest each anchor that the local PointNet sees.
         local_dim: width of the local PointNet.
         local_anchors: ``"gripper"`` (center point, both finger pads, the palm's face) or
-            ``"center"`` (the center grasp point only).
+            ``"center"`` (the center grasp point only: the default, which checkpoints written
+            before the option load as; ``conf/model/evaluator.yaml`` sets ``"gripper"``).
         occupancy: also score from how many cloud points fall in each cell of a coarse grid
             (:data:`OCCUPANCY_GRID`) over the gripper's swept volume
             (:func:`gripper_region`), gripper frame: points between the pads, inside a finger
-            or at the palm say empty, collision or a hold directly.
+            or at the palm say empty, collision or a hold directly (off by default, as in
+            checkpoints written before the option; on in ``conf/model/evaluator.yaml``).
     """
 
     def __init__(
@@ -554,7 +556,7 @@ class OnePassEvaluator(nn.Module):
         local: bool = True,
         local_points: int = 32,
         local_dim: int = 64,
-        local_anchors: str = "gripper",
+        local_anchors: str = "center",
         occupancy: bool = False,
     ) -> None:
         super().__init__()
