@@ -154,6 +154,7 @@ def test_extra_stores_join_every_split_with_unique_object_ids(geo_store: Path) -
     ids = {int(b["object_id"].max()) for b in two.train_dataloader()}
     assert max(ids) >= n_obj
     assert len(two.datasets["val"]) == 2 * len(one.datasets["val"])
+    assert train_two[-1]["object_id"].item() == train_one[-1]["object_id"].item() + n_obj
 
 
 def test_extra_paths_must_be_a_list_of_folders(geo_store: Path) -> None:

@@ -228,6 +228,8 @@ class StoreUnion(ConcatDataset[dict[str, torch.Tensor]]):
         return self.parts[0].store
 
     def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        if i < 0:
+            i += len(self)
         part = int(np.searchsorted(self.cumulative_sizes, i, side="right"))
         out = super().__getitem__(i)
         if part:
