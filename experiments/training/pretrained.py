@@ -191,11 +191,11 @@ def write_card(
   {params:,} parameters; file `{name}.ckpt`, {size / 1e6:.1f} MB (weights + hyperparameters only).
 - **Command** (from the repository root; `make pretrained` runs it):
   `{shlex.join(command)}`
-- **Data**: `{facts["path"]}`, config hash `{facts["config_hash"]}`, {facts["bytes"] / 1e6:.1f} MB,
+- **Data**: `{facts["path"]}`, data hash (the store's config hash) `{facts["config_hash"]}`, {facts["bytes"] / 1e6:.1f} MB,
   {facts["examples"]} examples, labels `{facts["label_method"]}` (shake test `conf/sim/paper.yaml`
   as of {facts["code_version"]}; store created {facts["created"]}).{sim_note}{extra_lines}
-- **Code**: commit `{git_commit()}`.
-- **Training**: {seconds / 60:.1f} min wall on a 2-core CPU (load average {load} while it ran), seed
+- **Commit** (the code when this card was written, after the run): `{git_commit()}`.
+- **Training time**: {seconds / 60:.1f} min wall on a 2-core CPU (load average {load} while it ran), seed
   {cfg.seed}, {cfg.trainer.max_epochs} epochs x {cfg.trainer.limit_train_batches} steps of
   {cfg.data.batch_size} clouds x {cfg.data.grasps_per_example} grasps.
 - **Final validation metrics** (val objects, {cfg.trainer.limit_val_batches} batches): `{json.dumps(val)}`
