@@ -141,6 +141,12 @@ class GripperSpec:
         """Finger pad length along the approach axis beyond the palm."""
         return self.finger_z_range[1] - self.palm_z
 
+    def finger_inner_x(self, link: str) -> float:
+        """x of a finger box's face toward the object (fingers open): ``min`` for the finger
+        on the +x side, ``max`` for the one on the -x side."""
+        b = self.box(link)
+        return float(b.min[0] if b.center[0] > 0 else b.max[0])
+
     @property
     def finger_half_width(self) -> float:
         """Half width of a finger pad along y."""

@@ -99,10 +99,9 @@ def tapered_finger(gripper: GripperSpec, link: str) -> np.ndarray:
     inset = float(prof.get("base_inset", 0.0))
     hw_base = float(b.half_size[1])
     hw_tip = float(prof.get("tip_half_width", hw_base))
-    inner_pos = b.center[0] < 0  # finger_neg: the inner face is at max x
-    x_in = float(b.max[0] if inner_pos else b.min[0])
-    x_out = float(b.min[0] if inner_pos else b.max[0])
-    step = inset if inner_pos else -inset  # back toward the outside at the base
+    x_in = gripper.finger_inner_x(link)
+    x_out = float(b.max[0] if x_in == b.min[0] else b.min[0])
+    step = -inset if x_in == b.min[0] else inset  # back toward the outside at the base
     z0, z1 = float(b.min[2]), float(b.max[2])
     yc = float(b.center[1])
     verts = []

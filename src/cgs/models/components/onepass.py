@@ -71,10 +71,9 @@ def gripper_region(gripper: str) -> tuple[np.ndarray, np.ndarray]:
     fingers out to their outer faces, the palm's width, and from 2 cm below the palm's face to
     the fingertips (what the closing fingers sweep and what the palm can hit)."""
     spec = get_gripper(gripper)
-    fx = max(abs(float(spec.box(link).max[0])) for link in ("finger_pos", "finger_neg"))
-    fx = max(fx, max(abs(float(spec.box(link).min[0])) for link in ("finger_pos", "finger_neg")))
-    hands = [b for b in spec.boxes if b.link == "hand"]
-    hy = max(max(abs(float(b.min[1])), abs(float(b.max[1]))) for b in hands)
+    fingers = [spec.box(link) for link in ("finger_pos", "finger_neg")]
+    fx = max(abs(float(v)) for b in fingers for v in (b.min[0], b.max[0]))
+    hy = max(abs(float(v)) for b in spec.boxes if b.link == "hand" for v in (b.min[1], b.max[1]))
     z0, z1 = spec.palm_z - 0.02, spec.finger_z_range[1]
     return np.array([-fx, -hy, z0], np.float32), np.array([fx, hy, z1], np.float32)
 
@@ -94,11 +93,10 @@ def gripper_anchors(gripper: str, kind: str = "gripper") -> np.ndarray:
     centre = np.asarray(spec.center_point, np.float64)
     if kind == "center":
         return centre[None].astype(np.float32)
-    pads = []
-    for link in ("finger_pos", "finger_neg"):
-        box = spec.box(link)
-        inner = box.min[0] if box.center[0] > 0 else box.max[0]  # the face toward the object
-        pads.append((inner, box.center[1], box.center[2]))
+    pads = [
+        (spec.finger_inner_x(link), spec.box(link).center[1], spec.box(link).center[2])
+        for link in ("finger_pos", "finger_neg")
+    ]
     palm = (centre[0], centre[1], spec.palm_z)
     return np.asarray([centre, *pads, palm], np.float32)
 
