@@ -192,5 +192,13 @@ def test_tapered_fingers_follow_the_panda_finger_profile() -> None:
         box_object(), np.stack([good_box_grasp(), far]), cfg, workers=1, progress=False
     )
     assert res.outcome.tolist() == [Outcome.SUCCESS, Outcome.EMPTY], res.summary()
+    # The faces lie 1.1 mm back at the center point: a 3 mm rod held there leaves the joints
+    # under 1 mm apart, yet the fingers have not met (the gap is measured at the center point).
+    from cgs.sim.suite import physics_cases
+
+    rod = next(c for c in physics_cases(fast=True) if c.name.startswith("rod_d3mm"))
+    res = evaluate_grasps(rod.obj, rod.grasp[None], cfg, workers=1, progress=False)
+    assert res.outcome.tolist() == [Outcome.SUCCESS], res.summary()
+    assert 0.0015 < res.width_m[0] < 0.003
     with pytest.raises(ValueError, match="finger_shape: expected one of"):
         dataclasses.replace(cfg, finger_shape="round")

@@ -90,8 +90,9 @@ def _contacts(sm: SceneModel, min_dist: float = math.inf) -> tuple[bool, bool, f
 
 
 def _gap(sm: SceneModel) -> float:
+    """m between the fingers' inner faces at the center point."""
     q = sm.data.qpos[sm.finger_qpos]
-    return float(sm.max_opening - q[0] - q[1])
+    return float(sm.max_opening - q[0] - q[1] + sm.gap_offset)
 
 
 def _unstable(sm: SceneModel, cfg: SimConfig) -> bool:

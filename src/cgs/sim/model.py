@@ -111,6 +111,18 @@ def tapered_finger(gripper: GripperSpec, link: str) -> np.ndarray:
     return np.asarray(verts, np.float64)
 
 
+def finger_face_inset(gripper: GripperSpec, z: float, shape: str) -> float:
+    """m the ``shape`` finger's inner face lies behind the box's face at height ``z`` (grasp
+    frame): 0 for ``box``; for ``tapered`` it grows linearly from 0 at the tip to
+    ``finger_profile.base_inset`` at the base (:func:`tapered_finger`)."""
+    if shape != "tapered":
+        return 0.0
+    b = gripper.box(FINGER_POS)
+    inset = float(gripper.extra.get("finger_profile", {}).get("base_inset", 0.0))
+    z0, z1 = float(b.min[2]), float(b.max[2])
+    return inset * float(np.clip((z1 - z) / (z1 - z0), 0.0, 1.0))
+
+
 def scene_xml(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> str:
     """MJCF text of the scene (fingers open, hand at the identity pose), in the body frame:
     object geometry shifted by ``-obj.center``."""
@@ -248,6 +260,9 @@ class SceneModel:
     com_obj: np.ndarray
     solref: tuple[float, float]
     center_point: np.ndarray
+    gap_offset: float = 0.0
+    """m added to the joints' gap (``max_opening`` minus both finger travels) to give the
+    distance of the inner faces at the center point: the tapered finger's faces lie back there."""
 
 
 def build_model(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> SceneModel:
@@ -306,4 +321,5 @@ def build_model(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> SceneMo
         com_obj=np.asarray(obj.center, float).copy(),
         solref=solref,
         center_point=np.asarray(gripper.center_point, float).copy(),
+        gap_offset=2.0 * finger_face_inset(gripper, float(gripper.center_point[2]), cfg.finger_shape),
     )
