@@ -321,5 +321,6 @@ def build_model(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> SceneMo
         com_obj=np.asarray(obj.center, float).copy(),
         solref=solref,
         center_point=np.asarray(gripper.center_point, float).copy(),
-        gap_offset=2.0 * finger_face_inset(gripper, float(gripper.center_point[2]), cfg.finger_shape),
+        gap_offset=2.0
+        * finger_face_inset(gripper, float(gripper.center_point[2]), cfg.finger_shape),
     )
