@@ -58,7 +58,7 @@ def main() -> None:
         return
     case = next(c for c in physics_cases() if c.name == name)
     sm = build_model(case.obj, cfg, get_gripper("panda"))
-    m, d = sm.model, sm.data
+    m = sm.model
     closing_axis = case.grasp[:3, 0]  # the grasp's x axis in the object frame
     rows = []
     step = mujoco.mj_step
