@@ -29,7 +29,6 @@ finger_kv: 20.0
 finger_armature: 0.01
 finger_friction_scale: 1.0
 finger_shape: box  # or tapered: the Panda finger's sloped, narrowing inner face (experiments/sim_calibration)
-finger_control: position  # or velocity: the fingers never outrun closing_speed (experiments/sim_calibration)
 couple_fingers: true
 closing_speed: 0.05
 closing_force: 20.0

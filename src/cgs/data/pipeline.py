@@ -85,9 +85,8 @@ def config_hash(cfg: GenerateConfig) -> str:
         d.pop("sim", None)
     if d.get("gripper") == "panda":  # stores made before the field existed keep their hash
         d.pop("gripper")
-    for k, default in (("finger_shape", "box"), ("finger_control", "position")):
-        if (d.get("sim") or {}).get(k) == default:  # ditto: options added later, at their default
-            d["sim"].pop(k)
+    if (d.get("sim") or {}).get("finger_shape") == "box":  # ditto: the default finger shape
+        d["sim"].pop("finger_shape")
     d["label"].pop("workers", None)
     return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
 

@@ -39,12 +39,6 @@ CONES = ("elliptic", "pyramidal")
 FINGER_SHAPES = ("box", "tapered")
 """Finger collision geometry: the gripper's finger box, or that box with the inner face sloping
 back toward the palm and narrowing toward the tip (``finger_profile`` of the gripper YAML)."""
-FINGER_CONTROLS = ("position", "velocity")
-"""How the fingers close: ``position``, a servo target ramping at ``closing_speed`` (the finger
-accelerates at the force cap wherever the object gives way); ``velocity``, the servo pushing at
-the force cap throughout while joint damping ``closing_force / closing_speed`` keeps the finger
-at or below ``closing_speed`` (the Panda's grasp action: move at a speed until the force is
-reached)."""
 
 
 def steps_for(duration: float, timestep: float) -> int:
@@ -141,9 +135,6 @@ class SimConfig:
         finger_kv: N s/m, damping of the finger servo.
         finger_armature: kg, armature of the finger slide joints.
         finger_friction_scale: multiplies the object's friction on the finger pads.
-        finger_control: ``position`` or ``velocity`` (:data:`FINGER_CONTROLS`). With
-            ``velocity`` a finger never moves faster than ``closing_speed``: where its object
-            gives way it follows at that speed instead of at the force cap's acceleration.
         couple_fingers: tie the fingers' positions (the Panda's mechanical coupling) so they
             close symmetrically; False closes each finger on its own force cap.
         closing_speed: m/s, speed of each finger's position ramp.
@@ -201,7 +192,6 @@ class SimConfig:
     finger_armature: float = 0.01
     finger_friction_scale: float = 1.0
     finger_shape: str = "box"
-    finger_control: str = "position"
     couple_fingers: bool = True
     closing_speed: float = 0.05
     closing_force: float = 20.0
@@ -273,11 +263,6 @@ class SimConfig:
             raise ValueError(
                 f"SimConfig.finger_shape: expected one of {list(FINGER_SHAPES)}, "
                 f"got {self.finger_shape!r}"
-            )
-        if self.finger_control not in FINGER_CONTROLS:
-            raise ValueError(
-                f"SimConfig.finger_control: expected one of {list(FINGER_CONTROLS)}, "
-                f"got {self.finger_control!r}"
             )
         if self.timestep > 0.01:
             raise ValueError(

@@ -105,17 +105,6 @@ def _unstable(sm: SceneModel, cfg: SimConfig) -> bool:
     return float(np.dot(v, v)) > cfg.max_speed**2
 
 
-def finger_ctrl(sm: SceneModel, cfg: SimConfig, step: int) -> float:
-    """The finger servos' target ``step`` steps into closing: a ramp at ``closing_speed`` that
-    ends past fully closed (``grip_overshoot``), so the servo pushes at the force cap on any
-    width; with ``finger_control=velocity`` that end at once (the joints' damping then limits
-    the fingers to ``closing_speed``)."""
-    closed = sm.travel + cfg.grip_overshoot
-    if cfg.finger_control == "velocity":  # the joint damping sets the speed
-        return closed
-    return min(closed, step * cfg.closing_speed * cfg.timestep)
-
-
 def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialFigures:
     """Simulate one grasp and return its figures.
 
@@ -183,12 +172,14 @@ def run_trial(sm: SceneModel, T_obj_grasp: np.ndarray, cfg: SimConfig) -> TrialF
     zeros = np.zeros(len(sq))
     # --- closing
     n_close = min(steps_for(cfg.closing_duration(sm.travel), dt), cfg.max_steps)
+    ramp = cfg.closing_speed * dt
+    closed = sm.travel + cfg.grip_overshoot  # past fully closed: the servo pushes at the cap
     hold_steps = steps_for(cfg.closing_hold, dt) if cfg.closing_hold > 0 else 0
     held_for = 0
     c = 0
     while steps < n_close:
         n = min(sub, n_close - steps)
-        d.ctrl[:] = finger_ctrl(sm, cfg, steps + n)
+        d.ctrl[:] = min(closed, (steps + n) * ramp)
         step_hand(zeros, n)
         steps += n
         c += 1

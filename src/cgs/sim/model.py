@@ -175,13 +175,6 @@ def scene_xml(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> str:
             f'<joint name="shake_none" type="slide" axis="0 0 1" armature="{cfg.hand_armature:.9g}"/>'
         )
 
-    # velocity control: the servo pushes at the force cap from the start and the joint's damping
-    # (integrated implicitly) holds the finger to closing_speed, so it never outruns that speed
-    # where the object gives way, and stalls at the full force on contact (no motion, no damping)
-    finger_damping = (
-        cfg.closing_force / cfg.closing_speed if cfg.finger_control == "velocity" else 0.0
-    )
-
     def finger(link: str, sign: float) -> str:
         b = gripper.box(link)
         if cfg.finger_shape == "tapered":
@@ -194,7 +187,7 @@ def scene_xml(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> str:
         return (
             f'<body name="{link}">'
             f'<joint name="{link}" type="slide" axis="{_f([-sign, 0, 0])}" range="0 {travel:.9g}" '
-            f'limited="true" armature="{cfg.finger_armature:.9g}" damping="{finger_damping:.9g}"/>'
+            f'limited="true" armature="{cfg.finger_armature:.9g}" damping="0"/>'
             f'<geom name="{link}" {shape} '
             f'mass="{gripper.finger_mass:.9g}" {_HAND_BITS} {cattr} rgba="0.6 0.6 0.65 1"/>'
             f"</body>"

@@ -17,7 +17,6 @@ import numpy as np
 
 from cgs.geometry import get_gripper
 from cgs.sim.config import SimConfig, steps_for
-from cgs.sim.episode import finger_ctrl
 from cgs.sim.model import build_model
 from cgs.sim.objects import SimObject
 
@@ -70,7 +69,9 @@ def render_grasp(
         frames.append(renderer.render().copy())
         n = steps_for(cfg.closing_duration(sm.travel), cfg.timestep)
         for i in range(n):
-            d.ctrl[:] = finger_ctrl(sm, cfg, i + 1)
+            d.ctrl[:] = min(
+                sm.travel + cfg.grip_overshoot, (i + 1) * cfg.closing_speed * cfg.timestep
+            )
             d.qvel[sm.shake_qvel] = 0.0
             mujoco.mj_step(m, d)
         renderer.update_scene(d, cam)
