@@ -260,6 +260,8 @@ class SceneModel:
     com_obj: np.ndarray
     solref: tuple[float, float]
     center_point: np.ndarray
+    obj_geom_ids: frozenset[int] = frozenset()
+    """The object's geom ids (the contact test's membership check)."""
     gap_offset: float = 0.0
     """m added to the joints' gap (``max_opening`` minus both finger travels) to give the
     distance of the inner faces at the center point: the tapered finger's faces lie back there."""
@@ -321,6 +323,7 @@ def build_model(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> SceneMo
         com_obj=np.asarray(obj.center, float).copy(),
         solref=solref,
         center_point=np.asarray(gripper.center_point, float).copy(),
+        obj_geom_ids=frozenset(int(g) for g in np.flatnonzero(geom_body == ob)),
         gap_offset=2.0
         * finger_face_inset(gripper, float(gripper.center_point[2]), cfg.finger_shape),
     )
