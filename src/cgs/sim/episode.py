@@ -101,12 +101,15 @@ def _gap(sm: SceneModel) -> float:
     return float(sm.max_opening - q[0] - q[1] + sm.gap_offset)
 
 
+_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+
+
 def _unstable(sm: SceneModel, cfg: SimConfig) -> bool:
     d = sm.data
     # a sum is finite iff every term is (NaN or inf anywhere makes it NaN or inf)
-    if not (math.isfinite(float(d.qpos.sum())) and math.isfinite(float(d.qvel.sum()))):
+    if not math.isfinite(float(d.qpos.sum() + d.qvel.sum())):
         return True
-    if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+    if d.warning.number[_BADQACC] > 0:
         return True
     v = d.qvel[sm.obj_qvel : sm.obj_qvel + 3]
     return float(v @ v) > cfg.max_speed**2
