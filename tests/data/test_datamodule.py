@@ -160,3 +160,18 @@ def test_extra_stores_join_every_split_with_unique_object_ids(geo_store: Path) -
 def test_extra_paths_must_be_a_list_of_folders(geo_store: Path) -> None:
     with pytest.raises(ValueError, match=r"data\.extra_paths: expected a list of store folders"):
         CongDataModule(path=str(geo_store), extra_paths=str(geo_store))
+
+
+def test_mesh_stores_hash_the_decomposition(hydra_ctx, monkeypatch) -> None:
+    """Meshes are simulated as their hulls: a mesh_dir store's hash names the decomposition,
+    so a store labelled on another one is not resumed as current; builtin stores (primitives,
+    no decomposition) keep their hashes."""
+    import cgs.sim.objects as objects_mod
+    from cgs.data.pipeline import config_hash
+
+    mesh = to_generate_config(compose("generate", overrides=["objects=mesh_dir"]))
+    builtin = to_generate_config(compose("generate", overrides=["preset=tiny"]))
+    before = config_hash(mesh), config_hash(builtin)
+    monkeypatch.setattr(objects_mod, "MESH_DECOMPOSITION", "another")
+    assert config_hash(mesh) != before[0]
+    assert config_hash(builtin) == before[1]

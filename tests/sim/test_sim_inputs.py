@@ -180,3 +180,31 @@ def test_hydra_type_checks_the_presets() -> None:
         with pytest.raises(Exception, match="timestep"):
             compose("simcheck", overrides=["sim.timestep=fast"])
     GlobalHydra.instance().clear()
+
+
+def _table_mesh(size: float, top: float) -> trimesh.Trimesh:
+    """A 6 mm-topped table as one mesh of five closed parts (the legs run into the top)."""
+    parts = [trimesh.creation.box(extents=(size, 0.6 * size, top))]
+    parts[0].apply_translation((0.0, 0.0, 0.5 * size + top / 2))
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            leg = trimesh.creation.cylinder(radius=0.75 * top, height=0.5 * size, sections=32)
+            leg.apply_translation((sx * 0.4 * size, sy * 0.25 * size, 0.25 * size))
+            parts.append(leg)
+    return trimesh.util.concatenate(parts)
+
+
+def test_thin_parts_keep_their_thickness_in_the_hulls(tmp_path) -> None:
+    """A watertight mesh is split without CoACD's remeshing, which thickened a 6 mm table top
+    to 8.8 mm (0.6 m table) and 10.6 mm (1 m); a vertical ray through the top's middle enters and
+    leaves the hulls 6 mm apart."""
+    size, top = 0.6, 0.006
+    mesh = _table_mesh(size, top)
+    obj = SimObject.from_mesh(mesh, "table", mass=0.1, cache_dir=tmp_path)
+    union = trimesh.util.concatenate([trimesh.Trimesh(h).convex_hull for h in obj.parts])
+    loc, _, _ = union.ray.intersects_location(
+        np.array([[0.05, 0.03, 2.0]]), np.array([[0.0, 0.0, -1.0]]), multiple_hits=True
+    )
+    z = loc[np.abs(loc[:, 2] - (0.5 * size + top / 2)) < 0.02, 2]
+    assert len(z) >= 2
+    assert abs((z.max() - z.min()) - top) < 0.0005, z

@@ -88,6 +88,10 @@ def config_hash(cfg: GenerateConfig) -> str:
     if (d.get("sim") or {}).get("finger_shape") == "box":  # ditto: the default finger shape
         d["sim"].pop("finger_shape")
     d["label"].pop("workers", None)
+    if cfg.label.method == "sim" and d["objects"].get("kind") == "mesh_dir":
+        from cgs.sim.objects import MESH_DECOMPOSITION
+
+        d["mesh_decomposition"] = MESH_DECOMPOSITION  # meshes are simulated as their hulls
     return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 

@@ -19,6 +19,7 @@ import numpy as np
 
 __all__ = [
     "COACD_DEFAULTS",
+    "MESH_DECOMPOSITION",
     "PRIMITIVE_KINDS",
     "Primitive",
     "SimObject",
@@ -44,6 +45,11 @@ FRICTION_RANGE = (1e-3, 3.0)
 """Sliding friction coefficients accepted (rubber on rubber is about 1-2)."""
 
 CACHE_VERSION = 1
+
+MESH_DECOMPOSITION = "coacd; no remeshing of watertight solids"
+"""How mesh objects become hulls; part of the hash of a store whose meshes the simulator labels
+(``cgs.data.pipeline.config_hash``), so stores labelled on an earlier decomposition are not
+taken for current ones."""
 
 COACD_DEFAULTS: dict[str, Any] = {
     "threshold": 0.05,
@@ -315,9 +321,26 @@ class SimObject:
                 "filling holes), so its volume and inertia are undefined; repair it or pass "
                 "require_watertight=False to use its convex hulls"
             )
-        if "preprocess_resolution" not in decomposition:
-            decomposition["preprocess_resolution"] = preprocess_resolution_for(mesh)
-        hulls, key = decompose_mesh(mesh, cache_dir=cache_dir, **decomposition)
+        to_split = mesh
+        if "preprocess_mode" not in decomposition:
+            if props is not None:
+                # A watertight solid needs no remeshing; CoACD's manifold preprocessing would
+                # thicken thin parts by about a voxel (a 6 mm top of a 1 m table to 10.6 mm:
+                # experiments/sim_calibration/thin_parts.py).
+                decomposition["preprocess_mode"] = "off"
+                to_split = props
+            else:
+                decomposition["preprocess_mode"] = "on"
+        if decomposition["preprocess_mode"] != "off":
+            decomposition.setdefault("preprocess_resolution", preprocess_resolution_for(mesh))
+        hulls, key = decompose_mesh(to_split, cache_dir=cache_dir, **decomposition)
+        log.info(
+            "%s: %d convex hulls (CoACD on %s, preprocessing %s)",
+            name,
+            len(hulls),
+            how if props is not None else "the raw mesh",
+            decomposition["preprocess_mode"],
+        )
         if props is None:
             props = trimesh.util.concatenate([trimesh.Trimesh(h).convex_hull for h in hulls])
             how = f"the union of its {len(hulls)} CoACD hulls (the mesh is not watertight)"
