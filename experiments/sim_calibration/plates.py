@@ -1,6 +1,9 @@
 """The issue's thin heavy plates: centred grasps across flat boxes 6-20 mm thick, 0.2-0.6 kg.
 
-    python experiments/sim_calibration/plates.py
+    python experiments/sim_calibration/plates.py [FIELD=VALUE ...]
+
+(``FIELD=VALUE``: SimConfig overrides for every preset, values parsed as YAML, e.g.
+``"solref=[0.01, 1.5]"``.)
 
 Boxes of 4 x 6 cm and 6/10/20 mm, 0.2/0.4/0.6 kg, friction 0.5 and 1.0, squeezed across their
 thickness by a centred grasp from either side (36 trials per preset). Statics says every one
@@ -10,14 +13,22 @@ holds (20 N grip: margin 2.4-14). Prints the outcome counts per preset and the f
 from __future__ import annotations
 
 import json
+import sys
 
 import numpy as np
+import yaml
 
 from cgs.sim import Outcome, Primitive, SimObject, evaluate_grasps, list_presets, load_sim_config
 from cgs.sim.scenes import grasp_at
 
 
 def main() -> None:
+    overrides = {}
+    for a in sys.argv[1:]:
+        if "=" not in a:
+            raise SystemExit(f"override: expected FIELD=VALUE, got {a!r}")
+        k, v = a.split("=", 1)
+        overrides[k] = yaml.safe_load(v)
     grasps = np.stack(
         [
             grasp_at(np.zeros(3), np.array([-1.0, 0, 0]), np.array([0, 0, 1.0])),
@@ -25,7 +36,7 @@ def main() -> None:
         ]
     )
     for preset in list_presets():
-        cfg = load_sim_config(preset)
+        cfg = load_sim_config(preset, **overrides)
         counts = {o.name.lower(): 0 for o in Outcome}
         failed = []
         for t in (0.006, 0.01, 0.02):

@@ -2,12 +2,14 @@
 10 g - 1 kg, and the ACRONYM mug, counted by outcome (UNSTABLE must be 0).
 
     python experiments/sim_calibration/stress.py [--total 20000] [--chunk 200] [--preset paper]
-        [--out experiments/sim_calibration/stress]
+        [--out experiments/sim_calibration/stress] [--set FIELD=VALUE ...]
 
 Works in chunks: chunk ``k`` is one object (family ``k mod 14`` or the mug every 15th chunk) at a
 log-uniform mass, with ``--chunk`` antipodal grasps from ``cgs.data.grasps``; each finished chunk
 is one JSON line in ``<out>/chunks.jsonl``, so an interrupted run resumes where it stopped (the
 chunks are a function of their index, nothing else). ``<out>/summary.json`` holds the totals.
+``--set`` overrides SimConfig fields of the preset (values parsed as YAML, e.g.
+``--set "solref=[0.01, 1.5]"``); use a separate ``--out`` for each setting.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 from tqdm import tqdm
 
 from cgs.data.config import GraspConfig
@@ -54,7 +57,14 @@ def main() -> None:
     ap.add_argument("--preset", default="paper")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default=str(HERE / "stress"))
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
     args = ap.parse_args()
+    overrides = {}
+    for a in args.set:
+        if "=" not in a:
+            raise SystemExit(f"--set: expected FIELD=VALUE, got {a!r}")
+        k, v = a.split("=", 1)
+        overrides[k] = yaml.safe_load(v)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     log = out / "chunks.jsonl"
@@ -66,7 +76,7 @@ def main() -> None:
                 done[r["chunk"]] = r
     h5s = sorted((DATA / "grasps").glob("*.h5")) if DATA.is_dir() else []
     mug = load_acronym(h5s[0], DATA / "meshes") if h5s else None
-    cfg = load_sim_config(args.preset)
+    cfg = load_sim_config(args.preset, **overrides)
     n_chunks = -(-args.total // args.chunk)
     bar = tqdm(
         total=n_chunks * args.chunk, initial=sum(r["n"] for r in done.values()), unit="grasp"
@@ -97,6 +107,7 @@ def main() -> None:
     rows = list(done.values())
     summary = {
         "preset": args.preset,
+        "overrides": args.set,
         "chunks": len(rows),
         "grasps": sum(r["n"] for r in rows),
         **{o.name.lower(): sum(r[o.name.lower()] for r in rows) for o in Outcome},
