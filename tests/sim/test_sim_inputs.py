@@ -208,3 +208,45 @@ def test_thin_parts_keep_their_thickness_in_the_hulls(tmp_path) -> None:
     z = loc[np.abs(loc[:, 2] - (0.5 * size + top / 2)) < 0.02, 2]
     assert len(z) >= 2
     assert abs((z.max() - z.min()) - top) < 0.0005, z
+
+
+def _holed(mesh: trimesh.Trimesh, centers: np.ndarray, radius: float) -> trimesh.Trimesh:
+    """``mesh`` with the faces within ``radius`` of ``centers`` removed: not watertight, and the
+    holes are too large for ``trimesh.repair.fill_holes`` (raw ShapeNetSem meshes look so)."""
+    keep = np.ones(len(mesh.faces), bool)
+    for c in np.atleast_2d(centers):
+        keep &= np.linalg.norm(mesh.triangles_center - c, axis=1) > radius
+    holed = trimesh.Trimesh(mesh.vertices, mesh.faces[keep], process=False)
+    filled = holed.copy()
+    trimesh.repair.fill_holes(filled)
+    assert not holed.is_watertight and not filled.is_watertight
+    return holed
+
+
+def test_a_mesh_with_holes_is_split_without_remeshing_when_its_hulls_fit(
+    tmp_path, caplog, acronym_dir
+) -> None:
+    """The ACRONYM mug with five 6 mm holes: CoACD without its remeshing gives hulls within
+    2 mm of the surface (95th percentiles 1.3 / 1.2 mm), in a tenth of the remeshing's time."""
+    from cgs.data.objects.acronym import load_acronym
+
+    h5 = next((acronym_dir / "grasps").glob("*.h5"))
+    mug = load_acronym(h5, acronym_dir / "meshes")["mesh"]
+    holed = _holed(mug, mug.sample(5, seed=1), 0.006)
+    caplog.set_level("INFO", logger="cgs.sim.objects")
+    obj = SimObject.from_mesh(holed, "holed_mug", mass=0.013, cache_dir=tmp_path)
+    assert "fit it without remeshing" in caplog.text
+    out, miss = objects_mod.surface_fit(holed, obj.parts)
+    assert out <= objects_mod.FIT_TOLERANCE_M and miss <= objects_mod.FIT_TOLERANCE_M
+    assert list(tmp_path.glob("*.fit.json"))  # the check is cached beside the hulls
+
+
+def test_a_mesh_whose_unremeshed_hulls_do_not_fit_is_remeshed(tmp_path, caplog) -> None:
+    """A box with a patch of faces missing: CoACD without remeshing puts hulls 18 mm outside
+    it, so the check sends it through the remeshing."""
+    box = trimesh.creation.box((0.04, 0.06, 0.1)).subdivide().subdivide()
+    near = np.argsort(np.linalg.norm(box.triangles_center - [0.02, 0.0, 0.0], axis=1))[:5]
+    holed = _holed(box, box.triangles_center[near], 1e-9)
+    caplog.set_level("INFO", logger="cgs.sim.objects")
+    SimObject.from_mesh(holed, "holed_box", mass=0.05, cache_dir=tmp_path, preprocess_resolution=20)
+    assert "do not fit it" in caplog.text and "remeshing (CoACD preprocessing)" in caplog.text

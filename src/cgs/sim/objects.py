@@ -46,7 +46,7 @@ FRICTION_RANGE = (1e-3, 3.0)
 
 CACHE_VERSION = 1
 
-MESH_DECOMPOSITION = "coacd; no remeshing of watertight solids"
+MESH_DECOMPOSITION = "coacd; remeshing only where the unremeshed hulls do not fit"
 """How mesh objects become hulls; part of the hash of a store whose meshes the simulator labels
 (``cgs.data.pipeline.config_hash``), so stores labelled on an earlier decomposition are not
 taken for current ones."""
@@ -321,25 +321,13 @@ class SimObject:
                 "filling holes), so its volume and inertia are undefined; repair it or pass "
                 "require_watertight=False to use its convex hulls"
             )
-        to_split = mesh
-        if "preprocess_mode" not in decomposition:
-            if props is not None:
-                # A watertight solid needs no remeshing; CoACD's manifold preprocessing would
-                # thicken thin parts by about a voxel (a 6 mm top of a 1 m table to 10.6 mm:
-                # experiments/sim_calibration/thin_parts.py).
-                decomposition["preprocess_mode"] = "off"
-                to_split = props
-            else:
-                decomposition["preprocess_mode"] = "on"
-        if decomposition["preprocess_mode"] != "off":
-            decomposition.setdefault("preprocess_resolution", preprocess_resolution_for(mesh))
-        hulls, key = decompose_mesh(to_split, cache_dir=cache_dir, **decomposition)
+        hulls, key, mode = _split(mesh, props, name, cache_dir, decomposition)
         log.info(
             "%s: %d convex hulls (CoACD on %s, preprocessing %s)",
             name,
             len(hulls),
             how if props is not None else "the raw mesh",
-            decomposition["preprocess_mode"],
+            mode,
         )
         if props is None:
             props = trimesh.util.concatenate([trimesh.Trimesh(h).convex_hull for h in hulls])
@@ -397,6 +385,77 @@ def preprocess_resolution_for(mesh: Any) -> int:
     """CoACD ``preprocess_resolution`` for ``mesh``: its largest extent over
     :data:`PREPROCESS_VOXEL_M`, within [40, 120] (40 is the mug's; 120 caps the time)."""
     return int(np.clip(round(float(np.max(mesh.extents)) / PREPROCESS_VOXEL_M), 40, 120))
+
+
+FIT_TOLERANCE_M = 0.002
+"""A mesh that is not watertight is split without remeshing when its hulls fit it this well:
+95 % of the hulls' surface within this distance of the mesh and 95 % of the mesh's surface
+within it of the hulls (the simulator's contacts must lie within 2 mm of the true surface)."""
+
+
+def surface_fit(mesh: Any, hulls: list[np.ndarray], samples: int = 2000) -> tuple[float, float]:
+    """(m, m): 95th percentiles of the distance from the hulls' surface to ``mesh`` and from
+    ``mesh``'s surface to the hulls (surplus and missing volume, e.g. a filled opening or a lost
+    thin part), over ``samples`` surface samples each way (seeded)."""
+    import trimesh
+
+    union = trimesh.util.concatenate([trimesh.Trimesh(h).convex_hull for h in hulls])
+    _, out, _ = trimesh.proximity.closest_point(mesh, union.sample(samples, seed=0))
+    _, miss, _ = trimesh.proximity.closest_point(union, mesh.sample(samples, seed=1))
+    return float(np.percentile(out, 95)), float(np.percentile(miss, 95))
+
+
+def _split(
+    mesh: Any, solid: Any, name: str, cache_dir: str | Path | None, options: dict[str, Any]
+) -> tuple[list[np.ndarray], str, str]:
+    """(hulls, cache key, preprocessing used) of :meth:`SimObject.from_mesh`.
+
+    CoACD's manifold preprocessing rebuilds the surface on a voxel grid and thickens thin parts
+    by about a voxel (a 6 mm top of a 1 m table to 10.6 mm, a mug's walls by 1-2 mm:
+    experiments/sim_calibration/thin_parts.py), and it is slow (minutes on a holed mug). So a
+    watertight ``solid`` is split as it is; a mesh that is not watertight is split as it is too
+    when its hulls pass :func:`surface_fit` within :data:`FIT_TOLERANCE_M` (the check is cached
+    beside the hulls), and is remeshed only otherwise. A ``preprocess_mode`` in ``options``
+    is obeyed as given.
+    """
+    if "preprocess_mode" in options:
+        opts = dict(options)
+        if opts["preprocess_mode"] != "off":
+            opts.setdefault("preprocess_resolution", preprocess_resolution_for(mesh))
+        hulls, key = decompose_mesh(mesh, cache_dir=cache_dir, **opts)
+        return hulls, key, str(opts["preprocess_mode"])
+    if solid is not None:
+        hulls, key = decompose_mesh(solid, cache_dir=cache_dir, **options, preprocess_mode="off")
+        return hulls, key, "off"
+    hulls, key = decompose_mesh(mesh, cache_dir=cache_dir, **options, preprocess_mode="off")
+    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    check = folder / f"{key}.fit.json"
+    try:
+        out, miss = json.loads(check.read_text())["p95_m"]
+    except (OSError, ValueError, KeyError):
+        out, miss = surface_fit(mesh, hulls)
+        check.write_text(json.dumps({"p95_m": [out, miss]}))
+    if max(out, miss) <= FIT_TOLERANCE_M:
+        log.info(
+            "%s: not watertight; its hulls fit it without remeshing (95th percentiles %.2f mm "
+            "outside, %.2f mm missing)",
+            name,
+            out * 1e3,
+            miss * 1e3,
+        )
+        return hulls, key, "off"
+    log.info(
+        "%s: not watertight and its unremeshed hulls do not fit it (95th percentiles %.2f mm "
+        "outside, %.2f mm missing > %.1f mm): remeshing (CoACD preprocessing)",
+        name,
+        out * 1e3,
+        miss * 1e3,
+        FIT_TOLERANCE_M * 1e3,
+    )
+    opts = {**options, "preprocess_mode": "on"}
+    opts.setdefault("preprocess_resolution", preprocess_resolution_for(mesh))
+    hulls, key = decompose_mesh(mesh, cache_dir=cache_dir, **opts)
+    return hulls, key, "on"
 
 
 def _watertight_solid(mesh: Any) -> tuple[Any, str]:
