@@ -29,7 +29,12 @@ import numpy as np
 import trimesh
 
 from cgs.sim import Outcome, SimObject, evaluate_grasps, load_sim_config
-from cgs.sim.objects import Primitive, _watertight_solid, preprocess_resolution_for
+from cgs.sim.objects import (
+    Primitive,
+    _watertight_solid,
+    preprocess_resolution_for,
+    primitive_mesh,
+)
 from cgs.sim.scenes import grasp_at
 
 HERE = Path(__file__).resolve().parent
@@ -52,15 +57,8 @@ def table_parts(size: float, top: float) -> list[Primitive]:
 
 
 def as_mesh(parts: list[Primitive]) -> trimesh.Trimesh:
-    meshes = []
-    for p in parts:
-        if p.kind == "box":
-            m = trimesh.creation.box(extents=2 * np.asarray(p.size))
-        else:
-            m = trimesh.creation.cylinder(radius=p.size[0], height=2 * p.size[1], sections=32)
-        m.apply_translation(p.pos)
-        meshes.append(m)
-    return trimesh.util.concatenate(meshes)
+    """One mesh of the closed parts (overlapping where the legs meet the top)."""
+    return trimesh.util.concatenate([primitive_mesh(p, sections=32) for p in parts])
 
 
 def edge_grasps(size: float, top: float, n: int) -> np.ndarray:

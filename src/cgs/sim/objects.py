@@ -25,6 +25,7 @@ __all__ = [
     "SimObject",
     "decompose_mesh",
     "default_cache_dir",
+    "primitive_mesh",
 ]
 
 log = logging.getLogger(__name__)
@@ -481,6 +482,30 @@ def _hull_volume_centroid(vertices: np.ndarray) -> tuple[float, np.ndarray]:
     h = trimesh.Trimesh(vertices).convex_hull
     vol = float(abs(h.volume))
     return vol, np.asarray(h.center_mass if vol > 0 else vertices.mean(0), float)
+
+
+def primitive_mesh(p: Primitive, sections: int = 24) -> Any:
+    """``p`` as a closed ``trimesh.Trimesh`` in the object frame (cylinders and capsules with
+    ``sections`` facets around, along their local z as in MuJoCo)."""
+    import trimesh
+
+    if p.kind == "box":
+        m = trimesh.creation.box(extents=2 * np.asarray(p.size))
+    elif p.kind == "cylinder":
+        m = trimesh.creation.cylinder(radius=p.size[0], height=2 * p.size[1], sections=sections)
+    elif p.kind == "capsule":
+        m = trimesh.creation.capsule(
+            height=2 * p.size[1], radius=p.size[0], count=[sections, sections]
+        )
+    else:
+        m = trimesh.creation.icosphere(subdivisions=3, radius=p.size[0])
+    from cgs.geometry.rotations import quaternion_to_matrix
+
+    T = np.eye(4)
+    T[:3, :3] = quaternion_to_matrix(np.asarray(p.quat, float))  # wxyz, as Primitive.quat
+    T[:3, 3] = p.pos
+    m.apply_transform(T)
+    return m
 
 
 def _primitive_volume(p: Primitive) -> float:

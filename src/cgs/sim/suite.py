@@ -31,7 +31,7 @@ from cgs.geometry import get_gripper
 from cgs.sim.config import SimConfig
 from cgs.sim.episode import Outcome
 from cgs.sim.evaluate import evaluate_grasps
-from cgs.sim.objects import Primitive, SimObject
+from cgs.sim.objects import Primitive, SimObject, primitive_mesh
 from cgs.sim.scenes import grasp_at
 
 __all__ = [
@@ -167,7 +167,6 @@ def table_object(
             primitives.
         friction: sliding friction.
     """
-    import trimesh
 
     parts: list[Any] = [Primitive("box", (0.15, 0.1, top_thickness / 2), pos=(0.0, 0.0, 0.15))]
     for sx in (-1, 1):
@@ -180,13 +179,7 @@ def table_object(
                 )
             )
     if as_hulls:
-        hulls = []
-        for p in parts:
-            if p.kind == "box":
-                m = trimesh.creation.box(extents=2 * np.asarray(p.size))
-            else:
-                m = trimesh.creation.cylinder(radius=p.size[0], height=2 * p.size[1], sections=24)
-            hulls.append(np.asarray(m.vertices) + np.asarray(p.pos))
+        hulls = [np.asarray(primitive_mesh(p).vertices) for p in parts]
         return SimObject(name="table_hulls", parts=hulls, mass=mass, friction=friction)
     return SimObject.from_primitives(parts, "table", mass=mass, friction=friction)
 
