@@ -227,7 +227,8 @@ def test_a_mesh_with_holes_is_split_without_remeshing_when_its_hulls_fit(
     tmp_path, caplog, acronym_dir
 ) -> None:
     """The ACRONYM mug with five 6 mm holes: CoACD without its remeshing gives hulls within
-    2 mm of the surface (95th percentiles 1.3 / 1.2 mm), 10 s against 140 s with the remeshing (experiments/sim_calibration/holed_mesh.py)."""
+    2 mm of the surface (95th percentiles 1.3 / 1.2 mm) in 10 s, against 140 s with the
+    remeshing (experiments/sim_calibration/holed_mesh.py)."""
     from cgs.data.objects.acronym import load_acronym
 
     h5 = next((acronym_dir / "grasps").glob("*.h5"))
