@@ -16,19 +16,14 @@ import json
 import sys
 
 import numpy as np
-import yaml
 
 from cgs.sim import Outcome, Primitive, SimObject, evaluate_grasps, list_presets, load_sim_config
+from cgs.sim.config import parse_overrides
 from cgs.sim.scenes import grasp_at
 
 
 def main() -> None:
-    overrides = {}
-    for a in sys.argv[1:]:
-        if "=" not in a:
-            raise SystemExit(f"override: expected FIELD=VALUE, got {a!r}")
-        k, v = a.split("=", 1)
-        overrides[k] = yaml.safe_load(v)
+    overrides = parse_overrides(sys.argv[1:])
     grasps = np.stack(
         [
             grasp_at(np.zeros(3), np.array([-1.0, 0, 0]), np.array([0, 0, 1.0])),

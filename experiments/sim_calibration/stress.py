@@ -20,7 +20,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 from tqdm import tqdm
 
 from cgs.data.config import GraspConfig
@@ -28,6 +27,7 @@ from cgs.data.grasps import _sim_object, sample_antipodal_grasps
 from cgs.data.objects.acronym import load_acronym
 from cgs.data.objects.builtin import FAMILIES, make_builtin
 from cgs.sim import Outcome, SimObject, evaluate_grasps, load_sim_config
+from cgs.sim.config import parse_overrides
 
 HERE = Path(__file__).resolve().parent
 DATA = HERE.parents[1] / ".." / "shared" / "data" / "acronym"
@@ -59,12 +59,7 @@ def main() -> None:
     ap.add_argument("--out", default=str(HERE / "stress"))
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE")
     args = ap.parse_args()
-    overrides = {}
-    for a in args.set:
-        if "=" not in a:
-            raise SystemExit(f"--set: expected FIELD=VALUE, got {a!r}")
-        k, v = a.split("=", 1)
-        overrides[k] = yaml.safe_load(v)
+    overrides = parse_overrides(args.set)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     log = out / "chunks.jsonl"

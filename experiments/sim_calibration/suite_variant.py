@@ -14,9 +14,7 @@ import csv
 import sys
 from pathlib import Path
 
-import yaml
-
-from cgs.sim.config import load_sim_config
+from cgs.sim.config import load_sim_config, parse_overrides
 from cgs.sim.suite import physics_cases, run_suite
 
 HERE = Path(__file__).resolve().parent
@@ -28,12 +26,7 @@ def main() -> None:
     if len(args) < 2:
         raise SystemExit(__doc__)
     name, preset, pairs = args[0], args[1], args[2:]
-    overrides = {}
-    for p in pairs:
-        if "=" not in p:
-            raise ValueError(f"override: expected FIELD=VALUE, got {p!r}")
-        k, v = p.split("=", 1)
-        overrides[k] = yaml.safe_load(v)
+    overrides = parse_overrides(pairs)
     cfg = load_sim_config(preset, **overrides)
     rows = run_suite(physics_cases(fast=fast), cfg, progress=True)
     failed = [f"{r['case']}:{r['outcome']}" for r in rows if not r["passed"]]

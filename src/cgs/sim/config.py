@@ -25,6 +25,7 @@ __all__ = [
     "SimConfig",
     "list_presets",
     "load_sim_config",
+    "parse_overrides",
     "register_configs",
 ]
 
@@ -367,6 +368,20 @@ class SimConfig:
 def list_presets() -> list[str]:
     """Names of the preset YAML files in :data:`CONF_DIR`."""
     return sorted(p.stem for p in CONF_DIR.glob("*.yaml"))
+
+
+def parse_overrides(pairs: list[str]) -> dict[str, Any]:
+    """``FIELD=VALUE`` command-line items as :func:`load_sim_config` overrides, each value parsed
+    as YAML (``pad_penetration=0.002``, ``"solref=[0.01, 1.5]"``)."""
+    import yaml
+
+    out: dict[str, Any] = {}
+    for item in pairs:
+        if "=" not in item:
+            raise ValueError(f"override: expected FIELD=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        out[k] = yaml.safe_load(v)
+    return out
 
 
 def load_sim_config(preset: str = "paper", **overrides: Any) -> SimConfig:
