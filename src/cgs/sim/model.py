@@ -23,7 +23,7 @@ MuJoCo's default density, which made light or thin objects' contacts hundreds of
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -260,11 +260,14 @@ class SceneModel:
     com_obj: np.ndarray
     solref: tuple[float, float]
     center_point: np.ndarray
-    obj_geom_ids: frozenset[int] = frozenset()
-    """The object's geom ids (the contact test's membership check)."""
     gap_offset: float = 0.0
     """m added to the joints' gap (``max_opening`` minus both finger travels) to give the
     distance of the inner faces at the center point: the tapered finger's faces lie back there."""
+    obj_geom_ids: frozenset[int] = field(init=False)
+    """:attr:`obj_geoms` as a set (the per-check contact test's membership test)."""
+
+    def __post_init__(self) -> None:
+        self.obj_geom_ids = frozenset(int(g) for g in self.obj_geoms)
 
 
 def build_model(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> SceneModel:
@@ -323,7 +326,6 @@ def build_model(obj: SimObject, cfg: SimConfig, gripper: GripperSpec) -> SceneMo
         com_obj=np.asarray(obj.center, float).copy(),
         solref=solref,
         center_point=np.asarray(gripper.center_point, float).copy(),
-        obj_geom_ids=frozenset(int(g) for g in np.flatnonzero(geom_body == ob)),
         gap_offset=2.0
         * finger_face_inset(gripper, float(gripper.center_point[2]), cfg.finger_shape),
     )
