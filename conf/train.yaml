@@ -22,7 +22,7 @@ test: false
 # default (resumable; see the README for its size and generation time). Fields are those of
 # `python -m cgs.generate` (conf/generate.yaml).
 store:
-  path: ~/.cache/cgs/stores/builtin48-v2
+  path: ~/.cache/cgs/stores/builtin48-v3
   sim: paper            # conf/sim preset that labels the grasps (its settings are hashed)
   workers: 2
   objects: {kind: builtin, count: 48, seed: 0}

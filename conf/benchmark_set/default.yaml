@@ -3,7 +3,7 @@
 # shake-tested candidate grasps each, 3 views x 10 FPS target areas (r ~ U[0, R], R the
 # bounding-box diagonal: the paper's recipe); every object in the test split. Generated on
 # first use and cached; fields are those of `python -m cgs.generate`.
-path: ~/.cache/cgs/stores/bench-builtin14-v2  # v2: the shake test's settings are in its hash
+path: ~/.cache/cgs/stores/bench-builtin14-v3  # v3: dampratio 1.5 (the shake test's settings are in its hash)
 workers: 2
 objects: {kind: builtin, count: 14, seed: 1}
 grasps: {num_candidates: 600, hard_negatives: 0}

@@ -3,5 +3,5 @@
 defaults:
   - default
   - _self_
-path: ~/.cache/cgs/stores/demo-builtin5-v2
+path: ~/.cache/cgs/stores/demo-builtin5-v3
 objects: {kind: builtin, count: 5, seed: 1, families: [mug, bottle, hammer, spray_can, l_shape]}

@@ -17,7 +17,7 @@ noslip_iterations: 3  # no creep under static friction (soft friction slides slo
 condim: 4
 torsional_friction: 0.005
 rolling_friction: 0.0001
-solref: [0.01, 1.0]  # with pad_penetration > 0 only the dampratio (1.0) is used
+solref: [0.01, 1.5]  # with pad_penetration > 0 only the dampratio is used: 1.5, overdamped pads (experiments/sim_calibration: the seesaw of thin heavy plates)
 solimp: [0.99, 0.99, 0.001, 0.5, 2.0]  # constant impedance: the pad stiffness holds at every depth
 pad_penetration: 0.001  # m per contact point at the 20 N grip: a few mm of rubber (K = 2e4 N/m)
 margin: 0.0

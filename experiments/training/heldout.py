@@ -37,7 +37,7 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     # The default training store (conf/train.yaml): its test objects were never trained on.
-    ap.add_argument("--store", default=str(Path("~/.cache/cgs/stores/builtin48-v2").expanduser()))
+    ap.add_argument("--store", default=str(Path("~/.cache/cgs/stores/builtin48-v3").expanduser()))
     ap.add_argument("--split", default="test")
     ap.add_argument("--areas", type=int, default=60)
     ap.add_argument("--max-cover", type=float, default=0.3)
