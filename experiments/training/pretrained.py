@@ -52,7 +52,7 @@ MODEL_OVERRIDES = {"evaluator": ["data.grasps_per_example=512"]}
 """Per-model ``cgs.train`` overrides: the evaluator's per-grasp head is cheap beside its
 backbone pass, so 512 grasps per cloud give it 3x the examples per second of 128."""
 
-ACRONYM_STORE = "~/.cache/cgs/stores/acronym-mug-v2"
+ACRONYM_STORE = "~/.cache/cgs/stores/acronym-mug-v3"
 """Where the ACRONYM sample's store is cached (``python -m cgs.generate objects=acronym ...``)."""
 
 
