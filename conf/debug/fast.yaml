@@ -8,7 +8,7 @@ trainer:
   callbacks: []
 logger: null
 store:
-  path: ~/.cache/cgs/stores/debug-tiny-v2
+  path: ~/.cache/cgs/stores/debug-tiny-v3
   workers: 1
   objects: {kind: builtin, count: 3, seed: 0, families: [box, cylinder, mug]}
   grasps: {num_candidates: 64, hard_negatives: 12, collision_points: 1500}
