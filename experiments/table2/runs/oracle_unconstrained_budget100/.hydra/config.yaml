@@ -10,6 +10,23 @@ benchmark:
   max_sampled: 50
   bootstrap: 2000
   workers: 2
+benchmark_set:
+  path: ~/.cache/cgs/stores/bench-builtin14-v3
+  workers: 2
+  objects:
+    kind: builtin
+    count: 14
+    seed: 1
+  grasps:
+    num_candidates: 600
+    hard_negatives: 0
+  render:
+    views: 3
+  cong:
+    num_queries: 10
+  split:
+    val_fraction: 0.0
+    test_fraction: 0.99
 sampler:
   _target_: cgs.sampling.oracle.OracleSampler
 sim:
@@ -27,7 +44,7 @@ sim:
   rolling_friction: 0.0001
   solref:
   - 0.01
-  - 1.0
+  - 1.5
   solimp:
   - 0.99
   - 0.99
@@ -93,20 +110,3 @@ seed: 0
 out: null
 force: false
 progress: false
-benchmark_set:
-  path: ~/.cache/cgs/stores/bench-builtin14-v2
-  workers: 2
-  objects:
-    kind: builtin
-    count: 14
-    seed: 1
-  grasps:
-    num_candidates: 600
-    hard_negatives: 0
-  render:
-    views: 3
-  cong:
-    num_queries: 10
-  split:
-    val_fraction: 0.0
-    test_fraction: 0.99

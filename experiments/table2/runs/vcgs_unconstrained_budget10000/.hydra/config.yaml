@@ -11,7 +11,7 @@ benchmark:
   bootstrap: 2000
   workers: 2
 benchmark_set:
-  path: ~/.cache/cgs/stores/bench-builtin14-v2
+  path: ~/.cache/cgs/stores/bench-builtin14-v3
   workers: 2
   objects:
     kind: builtin
@@ -47,7 +47,7 @@ sim:
   rolling_friction: 0.0001
   solref:
   - 0.01
-  - 1.0
+  - 1.5
   solimp:
   - 0.99
   - 0.99

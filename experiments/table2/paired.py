@@ -1,0 +1,73 @@
+"""Paired difference of two Table II jobs on the same target areas.
+
+    python experiments/table2/paired.py RUN_A RUN_B [--resamples 10000] [--seed 0]
+
+RUN_A and RUN_B are job folders of ``cgs.benchmark`` (each holds ``per_target.csv``), e.g.
+``experiments/table2/runs/vcgs_constrained_budget100``. Both must have run on the same
+benchmark set. Prints, for the success rate (held / executed, pooled over the targets as
+``metrics.json`` does) and the kept ratio, A, B, A - B and a 95 % percentile interval of A - B
+from a bootstrap that resamples targets (the same targets for both jobs, so that the objects
+and areas both samplers faced are paired), and the share of resamples where A - B <= 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+import numpy as np
+
+
+def _load(run: Path) -> dict[int, tuple[float, float, float, float]]:
+    path = run / "per_target.csv"
+    if not path.is_file():
+        raise SystemExit(f"{run}: expected a benchmark job folder with per_target.csv, found none")
+    with path.open() as f:
+        return {
+            int(r["target"]): (
+                float(r["successes"]),
+                float(r["executed"]),
+                float(r["kept"]),
+                float(r["sampled"]),
+            )
+            for r in csv.DictReader(f)
+        }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("run_a", type=Path)
+    ap.add_argument("run_b", type=Path)
+    ap.add_argument("--resamples", type=int, default=10000)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    a, b = _load(args.run_a), _load(args.run_b)
+    if set(a) != set(b):
+        raise SystemExit(
+            f"the two jobs ran on different targets ({len(a)} and {len(b)}, "
+            f"{len(set(a) ^ set(b))} not shared): expected the same benchmark set"
+        )
+    keys = sorted(a)
+    A = np.array([a[k] for k in keys])
+    B = np.array([b[k] for k in keys])
+    rng = np.random.default_rng(args.seed)
+    idx = rng.integers(0, len(keys), size=(args.resamples, len(keys)))
+    print(f"{args.run_a.name} (A) vs {args.run_b.name} (B), {len(keys)} paired targets")
+    for name, num, den in (("success", 0, 1), ("kept", 2, 3)):
+
+        def rate(x: np.ndarray, sel: np.ndarray | slice = slice(None)) -> np.ndarray:
+            return x[sel, num].sum(axis=-1) / np.maximum(x[sel, den].sum(axis=-1), 1.0)
+
+        diff = rate(A) - rate(B)
+        boot = rate(A, idx) - rate(B, idx)
+        lo, hi = np.percentile(boot, [2.5, 97.5])
+        print(
+            f"  {name}: A {rate(A) * 100:.1f} %, B {rate(B) * 100:.1f} %, A - B {diff * 100:+.1f} "
+            f"points [{lo * 100:+.1f}, {hi * 100:+.1f}], share of resamples with A - B <= 0: "
+            f"{float((boot <= 0).mean()):.3f}"
+        )
+
+
+if __name__ == "__main__":
+    main()
