@@ -1,0 +1,6 @@
+- sampler=graspnet
+- sampler.checkpoint=/work/adopt/src/cgs/pretrained/graspnet.ckpt
+- sampler.evaluator=/work/main/src/cgs/pretrained/evaluator.ckpt
+- mode=constrained
+- budget=100
+- progress=false

@@ -1,0 +1,6 @@
+- sampler=graspnet
+- sampler.checkpoint=/work/notes/seeds/graspnet/checkpoints/last.ckpt
+- sampler.evaluator=/work/adopt/src/cgs/pretrained/evaluator.ckpt
+- mode=constrained
+- budget=100
+- progress=false

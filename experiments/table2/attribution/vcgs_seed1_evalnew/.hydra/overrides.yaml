@@ -1,0 +1,6 @@
+- sampler=vcgs
+- sampler.checkpoint=/work/notes/seeds/vcgs/checkpoints/last.ckpt
+- sampler.evaluator=/work/adopt/src/cgs/pretrained/evaluator.ckpt
+- mode=constrained
+- budget=100
+- progress=false
