@@ -35,6 +35,11 @@ def _load(run: Path) -> dict[int, tuple[float, float, float, float]]:
         }
 
 
+def _rate(x: np.ndarray, num: int, den: int, sel: np.ndarray | slice = slice(None)) -> np.ndarray:
+    """Pooled ratio of columns ``num`` / ``den`` over the targets ``sel`` (the last axis)."""
+    return x[sel, num].sum(axis=-1) / np.maximum(x[sel, den].sum(axis=-1), 1.0)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("run_a", type=Path)
@@ -55,15 +60,12 @@ def main() -> None:
     idx = rng.integers(0, len(keys), size=(args.resamples, len(keys)))
     print(f"{args.run_a.name} (A) vs {args.run_b.name} (B), {len(keys)} paired targets")
     for name, num, den in (("success", 0, 1), ("kept", 2, 3)):
-
-        def rate(x: np.ndarray, sel: np.ndarray | slice = slice(None)) -> np.ndarray:
-            return x[sel, num].sum(axis=-1) / np.maximum(x[sel, den].sum(axis=-1), 1.0)
-
-        diff = rate(A) - rate(B)
-        boot = rate(A, idx) - rate(B, idx)
+        ra, rb = _rate(A, num, den), _rate(B, num, den)
+        diff = ra - rb
+        boot = _rate(A, num, den, idx) - _rate(B, num, den, idx)
         lo, hi = np.percentile(boot, [2.5, 97.5])
         print(
-            f"  {name}: A {rate(A) * 100:.1f} %, B {rate(B) * 100:.1f} %, A - B {diff * 100:+.1f} "
+            f"  {name}: A {ra * 100:.1f} %, B {rb * 100:.1f} %, A - B {diff * 100:+.1f} "
             f"points [{lo * 100:+.1f}, {hi * 100:+.1f}], share of resamples with A - B <= 0: "
             f"{float((boot <= 0).mean()):.3f}"
         )
