@@ -4,14 +4,15 @@
 # sampler changed at a time. Writes experiments/table2/attribution/<job>/ (metrics.json,
 # per_target.csv); compare two jobs with experiments/table2/paired.py.
 #   old: the weights shipped before (trained on the dampratio 1.0 labels, commit 01eb69e)
-#   new: the shipped weights; seed1: the shipped commands with seed=1
+#   new: the shipped weights; seed1: the shipped commands with seed=1;
+#   long: the shipped commands (seed 0) trained twice as long (vcgs 20 epochs, graspnet 16)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 PY=${PY:-.venv/bin/python}
 export MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=100000000000 WANDB_MODE=offline
 OUT=experiments/table2/attribution
-OLD=$OUT/weights_01eb69e NEW=src/cgs/pretrained SEED1=$OUT/weights_seed1
-mkdir -p "$OLD" "$SEED1"
+OLD=$OUT/weights_01eb69e NEW=src/cgs/pretrained SEED1=$OUT/weights_seed1 LONG=$OUT/weights_long
+mkdir -p "$OLD" "$SEED1" "$LONG"
 for m in vcgs graspnet evaluator; do
   [ -f "$OLD/$m.ckpt" ] || git show "01eb69e:src/cgs/pretrained/$m.ckpt" > "$OLD/$m.ckpt"
 done
@@ -24,6 +25,14 @@ if [ ! -f "$OUT/vcgs_seed1_evalnew/metrics.json" ] || [ ! -f "$OUT/graspnet_seed
     [ -f "$SEED1/$m.ckpt" ] && continue
     "$PY" -m cgs.train model=$m $E=${me#*:} "${common[@]}" hydra.run.dir=runs/seed1/$m logger.save_dir=runs/seed1/$m
     cp runs/seed1/$m/checkpoints/last.ckpt "$SEED1/$m.ckpt"
+  done
+fi
+if [ ! -f "$OUT/vcgs_long_evalnew/metrics.json" ] || [ ! -f "$OUT/graspnet_long_evalnew/metrics.json" ]; then
+  for me in vcgs:20 graspnet:16; do
+    m=${me%:*}
+    [ -f "$LONG/$m.ckpt" ] && continue
+    "$PY" -m cgs.train model=$m $E=${me#*:} "${common[@]/seed=1/seed=0}" hydra.run.dir=runs/long/$m logger.save_dir=runs/long/$m
+    cp runs/long/$m/checkpoints/last.ckpt "$LONG/$m.ckpt"
   done
 fi
 job() {  # name sampler weights-folder evaluator-folder
@@ -40,4 +49,6 @@ job vcgs_old_evalnew vcgs "$OLD" "$NEW"
 job graspnet_old_evalnew graspnet "$OLD" "$NEW"
 job vcgs_seed1_evalnew vcgs "$SEED1" "$NEW"
 job graspnet_seed1_evalnew graspnet "$SEED1" "$NEW"
-rm -rf "$OLD" "$SEED1"
+job vcgs_long_evalnew vcgs "$LONG" "$NEW"
+job graspnet_long_evalnew graspnet "$LONG" "$NEW"
+rm -rf "$OLD" "$SEED1" "$LONG"
