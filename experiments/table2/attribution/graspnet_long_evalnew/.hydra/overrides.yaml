@@ -1,0 +1,6 @@
+- sampler=graspnet
+- sampler.checkpoint=experiments/table2/attribution/weights_long/graspnet.ckpt
+- sampler.evaluator=src/cgs/pretrained/evaluator.ckpt
+- mode=constrained
+- budget=100
+- progress=false

@@ -1,0 +1,6 @@
+- sampler=vcgs
+- sampler.checkpoint=experiments/table2/attribution/weights_long/vcgs.ckpt
+- sampler.evaluator=src/cgs/pretrained/evaluator.ckpt
+- mode=constrained
+- budget=100
+- progress=false
