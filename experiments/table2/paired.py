@@ -7,7 +7,8 @@ RUN_A and RUN_B are job folders of ``cgs.benchmark`` (each holds ``per_target.cs
 benchmark set. Prints, for the success rate (held / executed, pooled over the targets as
 ``metrics.json`` does) and the kept ratio, A, B, A - B and a 95 % percentile interval of A - B
 from a bootstrap that resamples targets (the same targets for both jobs, so that the objects
-and areas both samplers faced are paired), and the share of resamples where A - B <= 0.
+and areas both samplers faced are paired), and the share of resamples where A - B <= 0; then
+both jobs' kept ratio and success rate per area-size bin (the target area's share of the cloud).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 
-def _load(run: Path) -> dict[int, tuple[float, float, float, float]]:
+def _load(run: Path) -> dict[int, tuple[float, float, float, float, str]]:
     path = run / "per_target.csv"
     if not path.is_file():
         raise SystemExit(f"{run}: expected a benchmark job folder with per_target.csv, found none")
@@ -30,6 +31,7 @@ def _load(run: Path) -> dict[int, tuple[float, float, float, float]]:
                 float(r["executed"]),
                 float(r["kept"]),
                 float(r["sampled"]),
+                r["share_bin"],
             )
             for r in csv.DictReader(f)
         }
@@ -54,8 +56,9 @@ def main() -> None:
             f"{len(set(a) ^ set(b))} not shared): expected the same benchmark set"
         )
     keys = sorted(a)
-    A = np.array([a[k] for k in keys])
-    B = np.array([b[k] for k in keys])
+    A = np.array([a[k][:4] for k in keys])
+    B = np.array([b[k][:4] for k in keys])
+    bins = np.array([a[k][4] for k in keys])
     rng = np.random.default_rng(args.seed)
     idx = rng.integers(0, len(keys), size=(args.resamples, len(keys)))
     print(f"{args.run_a.name} (A) vs {args.run_b.name} (B), {len(keys)} paired targets")
@@ -68,6 +71,14 @@ def main() -> None:
             f"  {name}: A {ra * 100:.1f} %, B {rb * 100:.1f} %, A - B {diff * 100:+.1f} "
             f"points [{lo * 100:+.1f}, {hi * 100:+.1f}], share of resamples with A - B <= 0: "
             f"{float((boot <= 0).mean()):.3f}"
+        )
+    order = ["<10%", "10-30%", "30-60%", ">=60%"]  # cgs.evaluation's share bins
+    for name in sorted(set(bins), key=lambda s: order.index(s) if s in order else len(order)):
+        sel = np.flatnonzero(bins == name)
+        print(
+            f"  area {name} ({len(sel)} targets): kept A {_rate(A, 2, 3, sel) * 100:.0f} %, "
+            f"B {_rate(B, 2, 3, sel) * 100:.0f} %; success A {_rate(A, 0, 1, sel) * 100:.0f} %, "
+            f"B {_rate(B, 0, 1, sel) * 100:.0f} %"
         )
 
 
