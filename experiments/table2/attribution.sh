@@ -16,25 +16,21 @@ mkdir -p "$OLD" "$SEED1" "$LONG"
 for m in vcgs graspnet evaluator; do
   [ -f "$OLD/$m.ckpt" ] || git show "01eb69e:src/cgs/pretrained/$m.ckpt" > "$OLD/$m.ckpt"
 done
-E="trainer.max_epochs"
-common=(+trainer.limit_train_batches=100 +trainer.limit_val_batches=8 trainer.log_every_n_steps=5 logger=csv seed=1
-        'data.extra_paths=["~/.cache/cgs/stores/acronym-mug-v3"]')
-if [ ! -f "$OUT/vcgs_seed1_evalnew/metrics.json" ] || [ ! -f "$OUT/graspnet_seed1_evalnew/metrics.json" ]; then
-  for me in vcgs:10 graspnet:8; do
-    m=${me%:*}
-    [ -f "$SEED1/$m.ckpt" ] && continue
-    "$PY" -m cgs.train model=$m $E=${me#*:} "${common[@]}" hydra.run.dir=runs/seed1/$m logger.save_dir=runs/seed1/$m
-    cp runs/seed1/$m/checkpoints/last.ckpt "$SEED1/$m.ckpt"
+train_pair() {  # tag seed vcgs-epochs graspnet-epochs: the shipped commands into $OUT/weights_<tag>
+  local tag=$1 seed=$2 dir=$OUT/weights_$1
+  [ -f "$OUT/vcgs_${tag}_evalnew/metrics.json" ] && [ -f "$OUT/graspnet_${tag}_evalnew/metrics.json" ] && return
+  for me in vcgs:$3 graspnet:$4; do
+    local m=${me%:*}
+    [ -f "$dir/$m.ckpt" ] && continue
+    "$PY" -m cgs.train model="$m" trainer.max_epochs="${me#*:}" +trainer.limit_train_batches=100 \
+      +trainer.limit_val_batches=8 trainer.log_every_n_steps=5 logger=csv seed="$seed" \
+      'data.extra_paths=["~/.cache/cgs/stores/acronym-mug-v3"]' \
+      hydra.run.dir="runs/$tag/$m" logger.save_dir="runs/$tag/$m"
+    cp "runs/$tag/$m/checkpoints/last.ckpt" "$dir/$m.ckpt"
   done
-fi
-if [ ! -f "$OUT/vcgs_long_evalnew/metrics.json" ] || [ ! -f "$OUT/graspnet_long_evalnew/metrics.json" ]; then
-  for me in vcgs:20 graspnet:16; do
-    m=${me%:*}
-    [ -f "$LONG/$m.ckpt" ] && continue
-    "$PY" -m cgs.train model=$m $E=${me#*:} "${common[@]/seed=1/seed=0}" hydra.run.dir=runs/long/$m logger.save_dir=runs/long/$m
-    cp runs/long/$m/checkpoints/last.ckpt "$LONG/$m.ckpt"
-  done
-fi
+}
+train_pair seed1 1 10 8
+train_pair long 0 20 16
 job() {  # name sampler weights-folder evaluator-folder
   [ -f "$OUT/$1/metrics.json" ] && return
   "$PY" -m cgs.benchmark sampler="$2" sampler.checkpoint="$3/$2.ckpt" sampler.evaluator="$4/evaluator.ckpt" \
