@@ -185,7 +185,7 @@ def write_card(
         f"{e['objects']} object(s), labels `{e['label_method']}`."
         for e in extra
     )
-    card = f"""# {name} (cgs pretrained model)
+    card = f"""# Model card: {name} (cgs pretrained model)
 
 - **Model**: `{cfg.model._target_}` input_mode `{cfg.model.input_mode}`, arch `{cfg.model.arch}`,
   {params:,} parameters; file `{name}.ckpt`, {size / 1e6:.1f} MB (weights + hyperparameters only).
