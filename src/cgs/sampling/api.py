@@ -27,6 +27,13 @@ import torch
 from scipy.spatial import cKDTree
 
 from cgs.geometry import center_points, check_cloud
+from cgs.sampling.scene import (
+    Plane,
+    as_plane,
+    check_margin,
+    collision_aware_order,
+    gripper_collisions,
+)
 
 __all__ = ["MIN_POINTS", "PRETRAINED", "GraspSampler", "Grasps", "pretrained_path"]
 
@@ -72,36 +79,101 @@ class Grasps:
             antipodal sampler's heuristic score).
         centers: (n, 3) float64 center grasp points (between the finger pads), same frame.
         on_target: (n,) bool, center within ``d`` of a target point.
+        collides_points: (n,) bool, the open gripper encloses observed points (all False when
+            the sampler was built with ``collision_check=False``).
+        collides_plane: (n,) bool, the open gripper reaches below the support plane (all False
+            without a plane).
+        points_in_gripper: (n,) int64, observed points inside the open gripper's boxes.
+        refined: refinement steps applied (0: the sampler's own grasps).
     """
 
     poses: np.ndarray
     scores: np.ndarray
     centers: np.ndarray
     on_target: np.ndarray
+    collides_points: np.ndarray | None = None
+    collides_plane: np.ndarray | None = None
+    points_in_gripper: np.ndarray | None = None
+    refined: int = 0
 
     def __post_init__(self) -> None:
         n = len(self.poses)
+        if self.collides_points is None:
+            self.collides_points = np.zeros(n, bool)
+        if self.collides_plane is None:
+            self.collides_plane = np.zeros(n, bool)
+        if self.points_in_gripper is None:
+            self.points_in_gripper = np.zeros(n, np.int64)
         if self.poses.shape != (n, 4, 4):
             raise ValueError(f"poses: expected shape (n, 4, 4), got {self.poses.shape}")
-        for name, shape in (("scores", (n,)), ("centers", (n, 3)), ("on_target", (n,))):
+        for name, shape in (
+            ("scores", (n,)),
+            ("centers", (n, 3)),
+            ("on_target", (n,)),
+            ("collides_points", (n,)),
+            ("collides_plane", (n,)),
+            ("points_in_gripper", (n,)),
+        ):
             if getattr(self, name).shape != shape:
                 raise ValueError(f"{name}: expected shape {shape}, got {getattr(self, name).shape}")
 
     def __len__(self) -> int:
         return len(self.poses)
 
+    @property
+    def collides(self) -> np.ndarray:
+        """(n,) bool, colliding with the observed points or the support plane."""
+        assert self.collides_points is not None and self.collides_plane is not None
+        return self.collides_points | self.collides_plane
+
     def _take(self, idx: np.ndarray) -> Grasps:
-        return Grasps(self.poses[idx], self.scores[idx], self.centers[idx], self.on_target[idx])
+        assert self.collides_points is not None and self.collides_plane is not None
+        assert self.points_in_gripper is not None
+        return Grasps(
+            self.poses[idx],
+            self.scores[idx],
+            self.centers[idx],
+            self.on_target[idx],
+            self.collides_points[idx],
+            self.collides_plane[idx],
+            self.points_in_gripper[idx],
+            self.refined,
+        )
+
+    def order(self) -> np.ndarray:
+        """Indices best first: free grasps before colliding ones, by score within each
+        (:func:`cgs.sampling.scene.collision_aware_order`)."""
+        return collision_aware_order(self.scores, self.collides)
 
     def top(self, k: int) -> Grasps:
-        """The ``k`` highest-scoring grasps, best first (fewer when there are fewer)."""
+        """The ``k`` best grasps, best first: every free grasp before any colliding one, by
+        score within each (fewer when there are fewer)."""
         if isinstance(k, bool) or not isinstance(k, numbers.Integral) or k < 0:
             raise ValueError(f"k: expected an integer >= 0, got {k!r}")
-        return self._take(np.argsort(-self.scores, kind="stable")[: int(k)])
+        return self._take(self.order()[: int(k)])
 
     def kept(self) -> Grasps:
         """The grasps on the target area, order kept."""
         return self._take(np.flatnonzero(self.on_target))
+
+    def free(self) -> Grasps:
+        """The grasps colliding with nothing observed, order kept."""
+        return self._take(np.flatnonzero(~self.collides))
+
+    @property
+    def problem(self) -> str | None:
+        """Why these grasps cannot be executed as they are, or None: no grasp on the target
+        area, or none there that is free of collisions."""
+        on = self.on_target
+        if not on.any():
+            return f"none of the {len(self)} grasps is on the target area"
+        if not (on & ~self.collides).any():
+            return (
+                f"no free grasp on the target area: all {int(on.sum())} on-target grasps "
+                f"collide ({int((on & self.collides_points).sum())} enclose observed points, "
+                f"{int((on & self.collides_plane).sum())} reach below the plane)"
+            )
+        return None
 
 
 def _check_n(n: Any) -> int:
@@ -150,9 +222,24 @@ class GraspSampler:
             (CVAE grasps then score 0; antipodal grasps keep their heuristic score).
         d: a grasp is on the target area when its center is within ``d`` of a target point,
             metres (the paper's 2 cm).
+        collision_check: flag grasps whose open gripper encloses observed points (the cloud
+            given to :meth:`sample`, or its ``obstacles``) or reaches below a given support
+            plane, and rank them after every free grasp (:meth:`Grasps.top`). On by default;
+            False gives the paper's ranking by the evaluator's score alone.
+        collision_margin: clearance in metres the gripper boxes are grown by (>= 0).
+        collision_min_points: observed points inside the gripper that make a collision (>= 1;
+            more tolerates depth noise).
     """
 
-    def __init__(self, sampler: Any, evaluator: Any = None, d: float = 0.02) -> None:
+    def __init__(
+        self,
+        sampler: Any,
+        evaluator: Any = None,
+        d: float = 0.02,
+        collision_check: bool = True,
+        collision_margin: float = 0.0,
+        collision_min_points: int = 1,
+    ) -> None:
         from cgs.models import GraspCVAEModule, GraspEvaluatorModule
         from cgs.sampling.antipodal import AntipodalSampler
 
@@ -167,9 +254,22 @@ class GraspSampler:
             )
         if not d > 0:
             raise ValueError(f"d: expected a distance > 0 in metres, got {d!r}")
+        if isinstance(collision_min_points, bool) or not isinstance(
+            collision_min_points, numbers.Integral
+        ):
+            raise ValueError(
+                f"collision_min_points: expected an integer >= 1, got {collision_min_points!r}"
+            )
+        if collision_min_points < 1:
+            raise ValueError(
+                f"collision_min_points: expected an integer >= 1, got {collision_min_points}"
+            )
         self.sampler = sampler
         self.evaluator = evaluator
         self.d = float(d)
+        self.collision_check = bool(collision_check)
+        self.collision_margin = check_margin(collision_margin)
+        self.collision_min_points = int(collision_min_points)
         if isinstance(sampler, GraspCVAEModule):
             sampler.eval()
             self.mode = sampler.input_mode
@@ -179,6 +279,8 @@ class GraspSampler:
             self.num_points = 0
         if evaluator is not None:
             evaluator.eval()
+        hp = getattr(sampler, "hparams", None)
+        self.gripper = str(hp.get("gripper", "panda")) if hp is not None else sampler.spec.name
 
     @property
     def uses_target(self) -> bool:
@@ -186,13 +288,17 @@ class GraspSampler:
         return self.mode != "graspnet"
 
     @classmethod
-    def from_pretrained(cls, name: str = "vcgs", evaluator: bool = True) -> GraspSampler:
+    def from_pretrained(
+        cls, name: str = "vcgs", evaluator: bool = True, **options: Any
+    ) -> GraspSampler:
         """A shipped sampler: ``"vcgs"``, ``"graspnet"``, ``"graspnet_tai"`` or ``"antipodal"``.
 
         Args:
             name: which sampler.
             evaluator: rank the learned samplers' grasps with the shipped evaluator (the
                 antipodal sampler keeps its own geometric score).
+            options: ``d``, ``collision_check``, ``collision_margin``,
+                ``collision_min_points`` (see the class).
         """
         from cgs.models import load_model
         from cgs.sampling.antipodal import AntipodalSampler
@@ -200,14 +306,14 @@ class GraspSampler:
         if name not in SAMPLERS:
             raise ValueError(f"name: expected one of {list(SAMPLERS)}, got {name!r}")
         if name == "antipodal":
-            return cls(AntipodalSampler())
+            return cls(AntipodalSampler(), **options)
         model = load_model(pretrained_path(name), expected=["vcgs", "graspnet", "tai"])
         ev = load_model(pretrained_path("evaluator"), expected=["evaluator"]) if evaluator else None
-        return cls(model, ev)
+        return cls(model, ev, **options)
 
     @classmethod
     def from_checkpoint(
-        cls, path: str | Path, evaluator: str | Path | None = None, d: float = 0.02
+        cls, path: str | Path, evaluator: str | Path | None = None, d: float = 0.02, **options: Any
     ) -> GraspSampler:
         """A sampler from a CVAE checkpoint written by ``python -m cgs.train``.
 
@@ -215,6 +321,7 @@ class GraspSampler:
             path: checkpoint of a vcgs, graspnet or graspnet_tai model.
             evaluator: checkpoint of an evaluator ranking the grasps, or None.
             d: on-target distance, metres.
+            options: ``collision_check``, ``collision_margin``, ``collision_min_points``.
 
         Raises:
             FileNotFoundError, cgs.models.CheckpointError: missing, garbage or wrong-kind files.
@@ -223,7 +330,7 @@ class GraspSampler:
 
         model = load_model(path, expected=["vcgs", "graspnet", "tai"])
         ev = load_model(evaluator, expected=["evaluator"]) if evaluator is not None else None
-        return cls(model, ev, d)
+        return cls(model, ev, d, **options)
 
     def _network_cloud(
         self, points: np.ndarray, mask: np.ndarray, rng: np.random.Generator
@@ -237,9 +344,18 @@ class GraspSampler:
         pick = rng.choice(len(points), size=n, replace=len(points) < n)
         return points[pick], mask[pick]
 
-    @torch.inference_mode()
-    def sample(self, points: Any, target_mask: Any = None, n: int = 100, seed: int = 0) -> Grasps:
-        """Sample exactly ``n`` grasps on a cloud.
+    def sample(
+        self,
+        points: Any,
+        target_mask: Any = None,
+        n: int = 100,
+        seed: int = 0,
+        *,
+        plane: Any = None,
+        obstacles: Any = None,
+        refine: int = 0,
+    ) -> Grasps:
+        """Sample exactly ``n`` grasps on a cloud, flagged and ready to rank.
 
         Args:
             points: (N, 3) float32/float64 cloud in metres, any frame (camera, object, world),
@@ -248,43 +364,125 @@ class GraspSampler:
             n: grasps to return (an integer >= 1).
             seed: seed of the sampler's randomness (an integer >= 0); same inputs and seed give
                 the same grasps.
+            plane: the support plane the object stands on (a
+                :class:`~cgs.sampling.scene.Plane` or ``[a, b, c, d]`` with the normal towards
+                the object), or None: grasps reaching below it are flagged.
+            obstacles: (M, 3) observed points the open gripper must not enclose, same frame;
+                None uses ``points`` (the object's own observed surface).
+            refine: gradient steps of evaluator-guided refinement (an integer >= 0; needs an
+                evaluator): each grasp moves up the evaluator's score with its center kept
+                within ``d`` of the target area, and a step into collision is refused
+                (:func:`cgs.sampling.refine.refine_grasps`).
 
         Returns:
-            :class:`Grasps` in the frame of ``points``, in sampling order (rank with
-            :meth:`Grasps.top`).
+            :class:`Grasps` in the frame of ``points``, in sampling order, with on-target and
+            collision flags; :meth:`Grasps.top` ranks free grasps first.
 
         Raises:
             ValueError: a bad cloud (shape, fewer than 64 points, NaN/inf, a scale far off
                 metres such as millimetres), a mask of the wrong length or without a target
-                point, a non-integer or non-positive ``n``, a negative ``seed``.
+                point, a non-integer or non-positive ``n``, a negative ``seed``, a negative or
+                non-integer ``refine`` (or ``refine`` without an evaluator), a plane that is
+                not finite or not unit, obstacles that are not (M, 3) finite points.
         """
         pts = check_cloud(points, "points", min_points=MIN_POINTS)
         mask = _check_mask(target_mask, len(pts))
         n = _check_n(n)
         seed = _check_seed(seed)
+        steps = _check_refine(refine, self.evaluator is not None)
+        support = as_plane(plane)
+        obs = pts if obstacles is None else _check_obstacles(obstacles)
         rng = np.random.default_rng(seed)
         centroid = pts.mean(axis=0)
         local = pts - centroid  # the network frame: the input frame translated to the centroid
+        with torch.inference_mode():
+            if self.mode == "antipodal":
+                res = self.sampler.sample(local, mask, n, seed=seed)
+                g = torch.from_numpy(res.grasps.astype(np.float32))
+                scores = res.scores.astype(np.float64)
+            else:
+                net_pts, net_mask = self._network_cloud(local, mask, rng)
+                x = torch.from_numpy(net_pts.astype(np.float32))
+                feats = None
+                if self.mode == "vcgs":
+                    feats = torch.from_numpy(net_mask.astype(np.float32))[:, None]
+                g = self.sampler.sample(x, feats, n, generator=torch.Generator().manual_seed(seed))
+                scores = np.zeros(n)
+            ev_pts = None
+            if self.evaluator is not None:
+                ev_n = int(self.evaluator.hparams.get("num_points", 1024))
+                pick = rng.choice(len(local), size=ev_n, replace=len(local) < ev_n)
+                ev_pts = torch.from_numpy(local[pick].astype(np.float32))
+                scores = self.evaluator.score(ev_pts, g).double().numpy()
         if self.mode == "antipodal":
-            res = self.sampler.sample(local, mask, n, seed=seed)
-            g = torch.from_numpy(res.grasps.astype(np.float32))
-            scores = res.scores.astype(np.float64)
+            poses = res.grasps.astype(np.float64)
         else:
-            net_pts, net_mask = self._network_cloud(local, mask, rng)
-            x = torch.from_numpy(net_pts.astype(np.float32))
-            feats = None
-            if self.mode == "vcgs":
-                feats = torch.from_numpy(net_mask.astype(np.float32))[:, None]
-            g = self.sampler.sample(x, feats, n, generator=torch.Generator().manual_seed(seed))
-            scores = np.zeros(n)
-        if self.evaluator is not None:
-            ev_n = int(self.evaluator.hparams.get("num_points", 1024))
-            pick = rng.choice(len(local), size=ev_n, replace=len(local) < ev_n)
-            ev_pts = torch.from_numpy(local[pick].astype(np.float32))
-            scores = self.evaluator.score(ev_pts, g).double().numpy()
-        poses = g.double().numpy() if self.mode != "antipodal" else res.grasps.astype(np.float64)
+            poses = g.double().numpy()
         poses[:, :3, 3] += centroid
-        centers = np.asarray(center_points(poses), np.float64)
+        if steps:
+            from cgs.sampling.refine import refine_grasps
+
+            assert ev_pts is not None
+            out = refine_grasps(
+                self.evaluator,
+                ev_pts.numpy() + centroid.astype(np.float32),
+                poses,
+                pts[mask],
+                steps=steps,
+                d=self.d,
+                obstacles=obs if self.collision_check else None,
+                plane=support,
+                gripper=self.gripper,
+                margin=self.collision_margin,
+                min_points=self.collision_min_points,
+                seed=seed,
+            )
+            poses, scores = out.poses, out.scores
+        centers = np.asarray(center_points(poses, self.gripper), np.float64)
         dist, _ = cKDTree(pts[mask]).query(centers, k=1, distance_upper_bound=self.d * 1.0001)
         on_t = dist <= self.d
-        return Grasps(poses, scores, centers, on_t)
+        flags = self.collisions(poses, obs, support)
+        return Grasps(
+            poses,
+            scores,
+            centers,
+            on_t,
+            flags.cloud,
+            flags.plane,
+            flags.cloud_points,
+            refined=steps,
+        )
+
+    def collisions(self, poses: np.ndarray, obstacles: np.ndarray, plane: Plane | None) -> Any:
+        """The :class:`~cgs.sampling.scene.CollisionFlags` of ``poses`` with this sampler's
+        gripper and settings (all False when ``collision_check`` is off)."""
+        if not self.collision_check:
+            obstacles, plane = np.zeros((0, 3)), None
+        return gripper_collisions(
+            poses,
+            obstacles,
+            plane,
+            self.gripper,
+            self.collision_margin,
+            self.collision_min_points,
+        )
+
+
+def _check_refine(refine: Any, has_evaluator: bool) -> int:
+    if isinstance(refine, bool) or not isinstance(refine, numbers.Integral) or refine < 0:
+        raise ValueError(f"refine: expected an integer >= 0 (refinement steps), got {refine!r}")
+    if refine and not has_evaluator:
+        raise ValueError(
+            f"refine: {refine} steps need an evaluator to climb (the sampler has none); "
+            "build it with an evaluator or pass refine=0"
+        )
+    return int(refine)
+
+
+def _check_obstacles(obstacles: Any) -> np.ndarray:
+    obs = np.asarray(obstacles, dtype=np.float64)
+    if obs.ndim != 2 or obs.shape[1] != 3:
+        raise ValueError(f"obstacles: expected (M, 3) points, got shape {obs.shape}")
+    if not np.isfinite(obs).all():
+        raise ValueError("obstacles: expected finite points, got NaN/inf")
+    return obs

@@ -20,7 +20,16 @@ from cgs.geometry import GripperSpec, get_gripper
 DENSE_BUDGET = 1_000_000
 """Grasp-point pairs tested per vectorised chunk in :func:`gripper_collisions` (memory bound)."""
 
-__all__ = ["CollisionFlags", "Plane", "fit_plane", "gripper_box_corners", "gripper_collisions"]
+__all__ = [
+    "CollisionFlags",
+    "Plane",
+    "as_plane",
+    "check_margin",
+    "collision_aware_order",
+    "fit_plane",
+    "gripper_box_corners",
+    "gripper_collisions",
+]
 
 
 @dataclass(frozen=True)
@@ -232,3 +241,51 @@ def gripper_collisions(
                 )
             counts[s : s + step] = inside.sum(axis=1)
     return CollisionFlags(on_plane, counts >= min_points, counts)
+
+
+def check_margin(margin: object, name: str = "collision_margin") -> float:
+    """A clearance in metres: a finite number >= 0, else a ``ValueError`` naming ``name``."""
+    if isinstance(margin, bool) or not isinstance(margin, int | float | np.floating | np.integer):
+        raise ValueError(f"{name}: expected a clearance >= 0 in metres, got {margin!r}")
+    m = float(margin)
+    if not np.isfinite(m) or m < 0:
+        raise ValueError(f"{name}: expected a clearance >= 0 in metres, got {m}")
+    return m
+
+
+def as_plane(plane: object, name: str = "plane") -> Plane | None:
+    """``None``, a :class:`Plane`, or ``[a, b, c, d]`` coefficients as a plane.
+
+    A given :class:`Plane` must have a finite unit normal and a finite offset (a ``ValueError``
+    naming ``name`` otherwise); coefficients are normalised (:meth:`Plane.from_coefficients`).
+    """
+    if plane is None:
+        return None
+    if isinstance(plane, Plane):
+        n = np.asarray(plane.normal, np.float64)
+        if n.shape != (3,) or not np.isfinite(n).all() or not np.isfinite(plane.offset):
+            raise ValueError(f"{name}: expected a finite normal and offset, got {plane}")
+        if abs(float(np.linalg.norm(n)) - 1.0) > 1e-6:
+            raise ValueError(
+                f"{name}: expected a unit normal, got length {float(np.linalg.norm(n)):.6g}; "
+                "build it with Plane.from_coefficients([a, b, c, d]) to normalise it"
+            )
+        return plane
+    return Plane.from_coefficients(plane, name)
+
+
+def collision_aware_order(scores: np.ndarray, collides: np.ndarray) -> np.ndarray:
+    """Indices best first: every free grasp before every colliding one, by score within each.
+
+    The one ranking of :class:`cgs.GraspSampler`, ``python -m cgs.sample`` and the benchmark
+    (ties keep sampling order).
+
+    Args:
+        scores: (G,) higher is better.
+        collides: (G,) bool collision flags (:attr:`CollisionFlags.any`).
+    """
+    s = np.asarray(scores, np.float64)
+    c = np.asarray(collides, bool)
+    if s.shape != c.shape or s.ndim != 1:
+        raise ValueError(f"collides: expected shape {s.shape} like scores, got {c.shape}")
+    return np.lexsort((-s, c))
