@@ -19,5 +19,5 @@ data:
   num_workers: 0
   batch_size: 4
   grasps_per_example: 4
-model:
-  val_samples: 4
+# No model.* fields: this overlay goes with every model (model=evaluator takes no val_samples,
+# for one); tests/test_config_matrix.py builds each model under it.
