@@ -5,3 +5,8 @@ _target_: cgs.evaluation.samplers.LearnedSampler
 name: graspnet_tai
 checkpoint: null
 evaluator: null
+# The shipped ranking: grasps whose open gripper encloses the target's observed points go last;
+# sampler.collision_check=false is the paper's protocol (the evaluator's score alone).
+collision_check: true
+# Evaluator-guided refinement steps before ranking (0: the sampler's own grasps).
+refine: 0

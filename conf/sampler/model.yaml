@@ -6,3 +6,4 @@ checkpoint: ???
 evaluator: null
 chunk_size: 100
 threads: 0
+collision_check: true

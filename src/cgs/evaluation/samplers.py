@@ -32,18 +32,31 @@ class LearnedSampler:
             (``GraspSampler.from_pretrained(name)``).
         evaluator: an evaluator checkpoint; None takes the shipped evaluator when
             ``checkpoint`` is None too, else leaves the grasps unranked (score 0).
+        collision_check: rank grasps whose open gripper encloses the target's observed
+            points last (the shipped ranking, :class:`cgs.GraspSampler`); False is the paper's
+            ranking by the evaluator alone.
+        refine: evaluator-guided refinement steps (``GraspSampler.sample(refine=...)``).
 
     Nothing is read until :meth:`load` (or the first :meth:`sample`).
     """
 
     def __init__(
-        self, name: str, checkpoint: str | None = None, evaluator: str | None = None
+        self,
+        name: str,
+        checkpoint: str | None = None,
+        evaluator: str | None = None,
+        collision_check: bool = True,
+        refine: int = 0,
     ) -> None:
         if name not in LEARNED:
             raise ValueError(f"sampler.name: expected one of {list(LEARNED)}, got {name!r}")
+        if isinstance(refine, bool) or not isinstance(refine, int) or refine < 0:
+            raise ValueError(f"sampler.refine: expected an integer >= 0, got {refine!r}")
         self.name = name
         self.checkpoint = checkpoint
         self.evaluator = evaluator
+        self.collision_check = bool(collision_check)
+        self.refine = int(refine)
         self.uses_target = name != "graspnet"
         self._sampler: Any = None
 
@@ -69,7 +82,9 @@ class LearnedSampler:
                         f"or benchmark your own: sampler={self.name} "
                         "sampler.checkpoint=CVAE.ckpt sampler.evaluator=EVAL.ckpt"
                     ) from None
-            self._sampler = GraspSampler.from_pretrained(self.name)
+            self._sampler = GraspSampler.from_pretrained(
+                self.name, collision_check=self.collision_check
+            )
         else:
             for key, path in (("checkpoint", self.checkpoint), ("evaluator", self.evaluator)):
                 if path is not None and not Path(path).expanduser().is_file():
@@ -77,6 +92,7 @@ class LearnedSampler:
             self._sampler = GraspSampler.from_checkpoint(
                 Path(self.checkpoint).expanduser(),
                 evaluator=Path(self.evaluator).expanduser() if self.evaluator else None,
+                collision_check=self.collision_check,
             )
         expected = {"vcgs": "vcgs", "graspnet": "graspnet", "graspnet_tai": "tai"}[self.name]
         if self._sampler.mode != expected:
@@ -90,8 +106,10 @@ class LearnedSampler:
         self, points: np.ndarray, target_mask: np.ndarray, num: int, seed: int = 0
     ) -> SampleResult:
         """``num`` grasps in the cloud's frame, scored by the evaluator (see :class:`Sampler`)."""
-        g = self.load()._sampler.sample(points, target_mask, n=int(num), seed=int(seed))
-        return SampleResult(g.poses, g.scores)
+        g = self.load()._sampler.sample(
+            points, target_mask, n=int(num), seed=int(seed), refine=self.refine
+        )
+        return SampleResult(g.poses, g.scores, g.collides)
 
 
 def prepare_sampler(sampler: Any) -> Any:
@@ -116,4 +134,9 @@ def as_result(res: Any) -> SampleResult:
         raise ValueError(
             f"sampler: expected a result with grasps or poses, got {type(res).__name__}"
         )
-    return SampleResult(np.asarray(poses, np.float64), np.asarray(res.scores, np.float64))
+    collides = getattr(res, "collides", None)
+    return SampleResult(
+        np.asarray(poses, np.float64),
+        np.asarray(res.scores, np.float64),
+        None if collides is None else np.asarray(collides, bool),
+    )

@@ -20,12 +20,22 @@ class SampleResult:
     Attributes:
         grasps: (G, 4, 4) float64 grasp poses in the cloud's frame.
         scores: (G,) float64, higher is better (an evaluator's probability, or a heuristic).
+        collides: (G,) bool, the open gripper collides with what the sampler observed (all
+            False when the sampler does not check): :meth:`top` ranks these last.
     """
 
     grasps: np.ndarray
     scores: np.ndarray
+    collides: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        if self.collides is None:
+            self.collides = np.zeros(len(self.grasps), bool)
+        self.collides = np.asarray(self.collides, bool)
+        if self.collides.shape != (len(self.grasps),):
+            raise ValueError(
+                f"collides: expected ({len(self.grasps)},) bool, got {self.collides.shape}"
+            )
         if self.grasps.ndim != 3 or self.grasps.shape[1:] != (4, 4):
             raise ValueError(f"grasps: expected (G, 4, 4), got {self.grasps.shape}")
         if self.scores.shape != (len(self.grasps),):
@@ -36,10 +46,18 @@ class SampleResult:
             raise ValueError("scores: expected numbers, got NaN")
 
     def top(self, k: int) -> SampleResult:
-        """The ``k`` best grasps, best first."""
+        """The ``k`` best grasps, best first: free grasps before colliding ones, by score within
+        each (:func:`cgs.sampling.scene.collision_aware_order`)."""
+        from cgs.sampling.scene import collision_aware_order
+
         k = check_count(k, "k")
-        order = np.argsort(-self.scores, kind="stable")[:k]
-        return SampleResult(self.grasps[order], self.scores[order])
+        assert self.collides is not None
+        order = collision_aware_order(self.scores, self.collides)[:k]
+        return self._take(order)
+
+    def _take(self, idx: np.ndarray) -> SampleResult:
+        assert self.collides is not None
+        return SampleResult(self.grasps[idx], self.scores[idx], self.collides[idx])
 
     def select(self, mask: np.ndarray) -> SampleResult:
         """The grasps where ``mask`` is true, order kept."""
@@ -48,7 +66,7 @@ class SampleResult:
             raise ValueError(
                 f"mask: expected ({len(self.grasps)},) bool, got {mask.shape} {mask.dtype}"
             )
-        return SampleResult(self.grasps[mask], self.scores[mask])
+        return self._take(mask)
 
 
 class Sampler(Protocol):

@@ -45,6 +45,8 @@ class ModelSampler:
         evaluator: path of a ``GraspEvaluatorModule`` checkpoint, or None.
         chunk_size: cloud copies decoded (and grasps scored) per forward pass.
         threads: torch CPU threads (0 keeps torch's default).
+        collision_check: flag grasps whose open gripper (the checkpoint's gripper) encloses
+            points of the cloud, so that :meth:`SampleResult.top` ranks them last.
     """
 
     def __init__(
@@ -53,6 +55,7 @@ class ModelSampler:
         evaluator: str | None = None,
         chunk_size: int = 100,
         threads: int = 0,
+        collision_check: bool = True,
     ) -> None:
         from cgs.models import GraspCVAEModule, GraspEvaluatorModule, load_model
 
@@ -69,6 +72,8 @@ class ModelSampler:
         self.uses_target = self.mode in ("vcgs", "tai")
         self.name = f"{self.mode}:{Path(checkpoint).stem}"
         self.chunk_size = int(chunk_size)
+        self.collision_check = bool(collision_check)
+        self.gripper = str(self.model.hparams.get("gripper", "panda"))
         if threads > 0:
             torch.set_num_threads(int(threads))
 
@@ -99,4 +104,10 @@ class ModelSampler:
             score_np = scores.double().numpy()
         else:
             score_np = np.zeros(len(grasps))
-        return SampleResult(grasps.double().numpy(), score_np)
+        poses = grasps.double().numpy()
+        collides = None
+        if self.collision_check:
+            from cgs.sampling.scene import gripper_collisions
+
+            collides = gripper_collisions(poses, pts, None, self.gripper).any
+        return SampleResult(poses, score_np, collides)
