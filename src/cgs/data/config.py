@@ -25,6 +25,7 @@ __all__ = [
     "GraspConfig",
     "LabelConfig",
     "MeshDirObjectsConfig",
+    "ProceduralObjectsConfig",
     "RenderConfig",
     "SplitConfig",
     "StoreConfig",
@@ -139,18 +140,59 @@ class MeshDirObjectsConfig:
         _non_negative("objects", max_objects=self.max_objects)
 
 
-ObjectsConfig = BuiltinObjectsConfig | AcronymObjectsConfig | MeshDirObjectsConfig
+@dataclass
+class ProceduralObjectsConfig:
+    """The procedural families of :mod:`cgs.data.objects.procedural` (38 families, 3-40 cm).
+
+    Attributes:
+        kind: registry name, always "procedural".
+        count: number of objects.
+        seed: master seed; object ``i`` is drawn from ``SeedSequence([seed, i, attempt])``
+            (attempts after the first only when a draw fails the mesh checks).
+        families: family names to use; empty means all of them.
+        order: "cycle" (object ``i`` gets ``families[i % len(families)]``) or "random" (a
+            family drawn per object from the seed).
+        density: kg/m^3 for every object; 0 uses each family's material (hollow bodies weigh
+            their walls only).
+        friction: sliding friction coefficient for the simulator.
+    """
+
+    kind: str = "procedural"
+    count: int = 100
+    seed: int = 0
+    families: list[str] = field(default_factory=list)
+    order: str = "cycle"
+    density: float = 0.0
+    friction: float = 1.0
+
+    def __post_init__(self) -> None:
+        _choice("objects", "kind", self.kind, ("procedural",))
+        _choice("objects", "order", self.order, ("cycle", "random"))
+        _positive("objects", count=self.count, friction=self.friction)
+        _non_negative("objects", seed=self.seed, density=self.density)
+
+
+ObjectsConfig = (
+    BuiltinObjectsConfig | AcronymObjectsConfig | MeshDirObjectsConfig | ProceduralObjectsConfig
+)
 
 _OBJECT_SCHEMAS: dict[str, type] = {
     "builtin": BuiltinObjectsConfig,
     "acronym": AcronymObjectsConfig,
     "mesh_dir": MeshDirObjectsConfig,
+    "procedural": ProceduralObjectsConfig,
 }
 
 
 def objects_config_from(node: Any) -> ObjectsConfig:
     """The typed object-set config of a Hydra node, a mapping or a schema instance."""
-    if isinstance(node, BuiltinObjectsConfig | AcronymObjectsConfig | MeshDirObjectsConfig):
+    if isinstance(
+        node,
+        BuiltinObjectsConfig
+        | AcronymObjectsConfig
+        | MeshDirObjectsConfig
+        | ProceduralObjectsConfig,
+    ):
         return node
     d = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else dict(node)
     assert isinstance(d, dict)
@@ -475,7 +517,7 @@ def to_generate_config(cfg: Any) -> GenerateConfig:
             d[k] = cls(**d[k])
     if "objects" not in d or d["objects"] is None:
         raise ValueError(
-            "objects: expected an object set config (objects=builtin|acronym|mesh_dir), got none"
+            "objects: expected an object set config (objects=builtin|acronym|mesh_dir|procedural), got none"
         )
     d["objects"] = objects_config_from(d["objects"])
     unknown = set(d) - set(GenerateConfig.__dataclass_fields__)
@@ -566,5 +608,6 @@ def register_configs(cs: ConfigStore) -> None:
     cs.store(group="objects", name="builtin_schema", node=BuiltinObjectsConfig)
     cs.store(group="objects", name="acronym_schema", node=AcronymObjectsConfig)
     cs.store(group="objects", name="mesh_dir_schema", node=MeshDirObjectsConfig)
+    cs.store(group="objects", name="procedural_schema", node=ProceduralObjectsConfig)
     cs.store(group="data", name="data_schema", node=DataConfig)
     cs.store(name="generate_schema", node=GenerateConfig)

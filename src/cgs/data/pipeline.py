@@ -88,7 +88,7 @@ def config_hash(cfg: GenerateConfig) -> str:
     if (d.get("sim") or {}).get("finger_shape") == "box":  # ditto: the default finger shape
         d["sim"].pop("finger_shape")
     d["label"].pop("workers", None)
-    if cfg.label.method == "sim" and d["objects"].get("kind") == "mesh_dir":
+    if cfg.label.method == "sim" and d["objects"].get("kind") in ("mesh_dir", "procedural"):
         from cgs.sim.objects import MESH_DECOMPOSITION
 
         d["mesh_decomposition"] = MESH_DECOMPOSITION  # meshes are simulated as their hulls

@@ -9,12 +9,14 @@ from cgs.data.config import (
     AcronymObjectsConfig,
     BuiltinObjectsConfig,
     MeshDirObjectsConfig,
+    ProceduralObjectsConfig,
     objects_config_from,
 )
 from cgs.data.objects.acronym import AcronymObjectSet
 from cgs.data.objects.base import ObjectSet
 from cgs.data.objects.builtin import BuiltinObjectSet
 from cgs.data.objects.mesh_dir import MeshDirObjectSet
+from cgs.data.objects.procedural import ProceduralObjectSet
 
 __all__ = ["OBJECT_SETS", "list_object_sets", "make_object_set"]
 
@@ -36,10 +38,16 @@ def _mesh_dir(c: Any) -> ObjectSet:
     )
 
 
+def _procedural(c: Any) -> ObjectSet:
+    assert isinstance(c, ProceduralObjectsConfig)
+    return ProceduralObjectSet(c.count, c.seed, list(c.families), c.order, c.density, c.friction)
+
+
 OBJECT_SETS: dict[str, Callable[[Any], ObjectSet]] = {
     "builtin": _builtin,
     "acronym": _acronym,
     "mesh_dir": _mesh_dir,
+    "procedural": _procedural,
 }
 """Kind -> factory taking the kind's typed config."""
 

@@ -1,0 +1,36 @@
+"""Procedural object families at household scale (``objects=procedural``).
+
+38 seeded families in eight groups (:data:`GROUPS`): revolved spline profiles (bottles, vases,
+cups, glasses, bowls, plates), superquadrics, extrusions of random outlines with holes and bent
+sheets, bodies with handles, knobs and lids, tools, organic blobs, tabletop furniture and random
+boolean unions and differences. Every object is a watertight manifold (manifold3d), 3-40 cm,
+with the mass of its material (hollow bodies: of their walls), checked before it is handed on.
+"""
+
+from cgs.data.objects.procedural.build import (
+    EXTENT_RANGE_M,
+    MASS_RANGE_KG,
+    MAX_FACES,
+    ProceduralObjectSet,
+    build_shape,
+    make_procedural,
+    shape_problem,
+)
+from cgs.data.objects.procedural.core import Params, Shape
+from cgs.data.objects.procedural.registry import FAMILIES, GROUPS, Family, list_families
+
+__all__ = [
+    "EXTENT_RANGE_M",
+    "FAMILIES",
+    "GROUPS",
+    "MASS_RANGE_KG",
+    "MAX_FACES",
+    "Family",
+    "Params",
+    "ProceduralObjectSet",
+    "Shape",
+    "build_shape",
+    "list_families",
+    "make_procedural",
+    "shape_problem",
+]

@@ -1,0 +1,88 @@
+"""The procedural families by name, and the groups they belong to (for pictures and docs)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from cgs.data.objects.procedural import (
+    blobs,
+    boolean,
+    extrude,
+    furniture,
+    handles,
+    revolve,
+    superquadric,
+    tools,
+)
+from cgs.data.objects.procedural.core import Params, Shape
+
+__all__ = ["FAMILIES", "GROUPS", "Family", "list_families"]
+
+Family = Callable[[Params], Shape]
+"""A family: named parameter draws in, a watertight shape with its material out."""
+
+GROUPS: dict[str, dict[str, Family]] = {
+    "revolved": {
+        "bottle": revolve.bottle,
+        "vase": revolve.vase,
+        "cup": revolve.cup,
+        "wine_glass": revolve.wine_glass,
+        "bowl": revolve.bowl,
+        "plate": revolve.plate,
+    },
+    "superquadric": {
+        "rounded_box": superquadric.rounded_box,
+        "pillow": superquadric.pillow,
+        "ellipsoid": superquadric.ellipsoid,
+        "superellipsoid": superquadric.superellipsoid_body,
+    },
+    "extruded": {
+        "prism": extrude.prism,
+        "holed_plate": extrude.holed_plate,
+        "frame": extrude.frame,
+        "sheet": extrude.sheet,
+        "bent_plate": extrude.bent_plate,
+        "curved_sheet": extrude.curved_sheet,
+        "tray": extrude.tray,
+    },
+    "handled": {
+        "mug": handles.mug,
+        "pot": handles.pot,
+        "jar": handles.jar,
+        "teapot": handles.teapot,
+        "bucket": handles.bucket,
+        "lidded_box": handles.lidded_box,
+    },
+    "tool": {
+        "hammer": tools.hammer,
+        "spatula": tools.spatula,
+        "screwdriver": tools.screwdriver,
+        "ladle": tools.ladle,
+        "wrench": tools.wrench,
+        "brush": tools.brush,
+    },
+    "organic": {
+        "blob": blobs.blob,
+        "pebble": blobs.pebble,
+        "metaballs": blobs.metaballs,
+    },
+    "furniture": {
+        "table": furniture.table,
+        "stool": furniture.stool,
+        "chair": furniture.chair,
+        "shelf": furniture.shelf,
+    },
+    "boolean": {
+        "boolean_union": boolean.boolean_union,
+        "boolean_difference": boolean.boolean_difference,
+    },
+}
+"""Group -> family name -> family, in the order the object set cycles through them."""
+
+FAMILIES: dict[str, Family] = {name: f for group in GROUPS.values() for name, f in group.items()}
+"""Family name -> family (every group's, in :data:`GROUPS` order)."""
+
+
+def list_families() -> list[str]:
+    """Family names, in :data:`FAMILIES` order."""
+    return list(FAMILIES)
