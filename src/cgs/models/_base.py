@@ -1,21 +1,26 @@
-"""Shared LightningModule plumbing: plain hyperparameters, Adam and the linear LR decay."""
+"""Shared LightningModule plumbing: plain hyperparameters, their checks, the network picked by
+``arch``, the paper networks' per-grasp cloud copies, Adam and the linear LR decay."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import inspect
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import lightning as L
 import torch
 from omegaconf import DictConfig, ListConfig, OmegaConf
+from torch import nn
 
 __all__ = [
     "ARCHS",
     "FORMAT_VERSION",
+    "GraspModule",
     "LinearDecay",
     "OptimMixin",
     "check_arch",
     "check_optim_args",
+    "per_grasp_copies",
     "plain_hparams",
     "to_plain",
 ]
@@ -111,3 +116,56 @@ def check_optim_args(lr: float, betas: Any, constant_epochs: int, decay_epochs: 
         raise ValueError(
             f"constant_epochs, decay_epochs: expected >= 0, got {constant_epochs}, {decay_epochs}"
         )
+
+
+def per_grasp_copies(x: torch.Tensor, grasps: int) -> torch.Tensor:
+    """One copy of each example per grasp, for the paper networks (one grasp per cloud).
+
+    Args:
+        x: (B, ...) per-example tensor (points (B, N, 3), features (B, N, C)).
+        grasps: G, grasps per example.
+
+    Returns:
+        (B * G, ...): example b's copies at rows b * G ... b * G + G - 1.
+    """
+    b, rest = x.shape[0], x.shape[1:]
+    return x[:, None].expand(b, grasps, *rest).reshape(b * grasps, *rest)
+
+
+class GraspModule(OptimMixin):
+    """What the sampler and the evaluator LightningModules share: hyperparameters naming the
+    data mode (``input_mode``) and the architecture (``arch``), the checks every module runs
+    on them, and the network of ``arch`` built from them."""
+
+    def _save_checked_hparams(self, hp: dict[str, Any], modes: Sequence[str], kind: str) -> None:
+        """Check ``input_mode``, ``arch`` and the optimiser arguments, then save ``hp``.
+
+        Args:
+            hp: the constructor's arguments as plain types (:func:`plain_hparams`).
+            modes: the input modes this module trains on.
+            kind: what the module is, for the error (``"a CVAE"``).
+        """
+        if hp["input_mode"] not in modes:
+            raise ValueError(
+                f"input_mode: expected one of {list(modes)} for {kind}, got {hp['input_mode']!r}"
+            )
+        check_arch(hp["arch"], hp["format_version"])
+        check_optim_args(hp["lr"], hp["betas"], hp["constant_epochs"], hp["decay_epochs"])
+        self.save_hyperparameters(hp)
+
+    @staticmethod
+    def _build_net(hp: dict[str, Any], nets: Mapping[str, type[nn.Module]]) -> nn.Module:
+        """The network class of ``hp["arch"]``, given the hyperparameters its constructor names."""
+        cls = nets[hp["arch"]]
+        names = tuple(inspect.signature(cls.__init__).parameters)[1:]
+        return cls(**{k: hp[k] for k in names})
+
+    @property
+    def input_mode(self) -> str:
+        """The data mode this model needs (``vcgs``, ``graspnet``, ``tai`` or ``evaluator``)."""
+        return str(self.hparams["input_mode"])
+
+    @property
+    def arch(self) -> str:
+        """``fast`` or ``paper``."""
+        return str(self.hparams["arch"])

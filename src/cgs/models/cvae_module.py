@@ -14,21 +14,13 @@ backbone pass per cloud for all its grasps (:class:`~cgs.models.components.onepa
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import torch
 
 from cgs.geometry import center_points
-from cgs.models._base import (
-    ARCHS,
-    FORMAT_VERSION,
-    OptimMixin,
-    check_arch,
-    check_optim_args,
-    plain_hparams,
-)
+from cgs.models._base import ARCHS, FORMAT_VERSION, GraspModule, per_grasp_copies, plain_hparams
 from cgs.models.components.cvae import GraspCVAE
 from cgs.models.components.onepass import OnePassCVAE
 from cgs.models.components.pointnet2 import (
@@ -43,9 +35,6 @@ __all__ = ["ARCHS", "CVAE_INPUT_MODES", "GraspCVAEModule", "landing_shares"]
 
 CVAE_INPUT_MODES: tuple[str, ...] = ("vcgs", "graspnet", "tai")
 """Data modes a CVAE trains on: the flagged cloud, the whole cloud, the target points only."""
-
-_PAPER_ARGS = tuple(inspect.signature(GraspCVAE.__init__).parameters)[1:]
-_FAST_ARGS = tuple(inspect.signature(OnePassCVAE.__init__).parameters)[1:]
 
 
 def landing_shares(
@@ -79,7 +68,7 @@ def landing_shares(
     return to_target <= d_target, dist.amin(-1) <= d_object
 
 
-class GraspCVAEModule(OptimMixin):
+class GraspCVAEModule(GraspModule):
     """Loss, logging and optimiser around the grasp CVAE (``arch`` ``fast`` or ``paper``).
 
     Every argument is a plain type and is saved by ``save_hyperparameters()``, so
@@ -148,12 +137,6 @@ class GraspCVAEModule(OptimMixin):
     ) -> None:
         hp = plain_hparams(locals())
         super().__init__()
-        if input_mode not in CVAE_INPUT_MODES:
-            raise ValueError(
-                f"input_mode: expected one of {list(CVAE_INPUT_MODES)} for a CVAE, got "
-                f"{input_mode!r}"
-            )
-        check_arch(arch, format_version)
         if kl_weight < 0:
             raise ValueError(f"kl_weight: expected >= 0, got {kl_weight}")
         if val_samples < 0 or val_sample_clouds < 0 or num_points < 1:
@@ -161,21 +144,9 @@ class GraspCVAEModule(OptimMixin):
                 "val_samples, val_sample_clouds, num_points: expected >= 0, >= 0, >= 1, got "
                 f"{val_samples}, {val_sample_clouds}, {num_points}"
             )
-        check_optim_args(lr, betas, constant_epochs, decay_epochs)
-        self.save_hyperparameters(hp)
-        names = _FAST_ARGS if arch == "fast" else _PAPER_ARGS
-        net_cls = OnePassCVAE if arch == "fast" else GraspCVAE
-        self.net: OnePassCVAE | GraspCVAE = net_cls(**{k: hp[k] for k in names})
-
-    @property
-    def input_mode(self) -> str:
-        """The data mode this model needs (``vcgs``, ``graspnet`` or ``tai``)."""
-        return str(self.hparams["input_mode"])
-
-    @property
-    def arch(self) -> str:
-        """``fast`` or ``paper``."""
-        return str(self.hparams["arch"])
+        self._save_checked_hparams(hp, CVAE_INPUT_MODES, "a CVAE")
+        nets = {"fast": OnePassCVAE, "paper": GraspCVAE}
+        self.net = cast(OnePassCVAE | GraspCVAE, self._build_net(hp, nets))
 
     def forward(
         self, points: torch.Tensor, features: torch.Tensor | None, grasps: torch.Tensor
@@ -197,12 +168,8 @@ class GraspCVAEModule(OptimMixin):
             out = self.net(points, features, g4)
         else:
             # One PointNet++ per grasp: every grasp gets its own copy of its cloud.
-            n = points.shape[1]
-            pts = points[:, None].expand(b, gsz, n, 3).reshape(b * gsz, n, 3)
-            feats = None
-            if features is not None:
-                c = features.shape[-1]
-                feats = features[:, None].expand(b, gsz, n, c).reshape(b * gsz, n, c)
+            pts = per_grasp_copies(points, gsz)
+            feats = None if features is None else per_grasp_copies(features, gsz)
             flat = self.net(pts, feats, g4.reshape(b * gsz, 4, 4))
             out = {k: v.reshape(b, gsz, *v.shape[1:]) for k, v in flat.items()}
         if single:

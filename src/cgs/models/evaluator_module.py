@@ -12,13 +12,12 @@ the gripper's control points (:class:`~cgs.models.components.evaluator.GraspEval
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import torch
 
-from cgs.models._base import FORMAT_VERSION, OptimMixin, check_arch, check_optim_args, plain_hparams
+from cgs.models._base import FORMAT_VERSION, GraspModule, per_grasp_copies, plain_hparams
 from cgs.models.components.evaluator import GraspEvaluator
 from cgs.models.components.onepass import OnePassEvaluator
 from cgs.models.components.pointnet2 import (
@@ -33,9 +32,6 @@ __all__ = ["EVALUATOR_INPUT_MODES", "GraspEvaluatorModule", "binary_metrics"]
 
 EVALUATOR_INPUT_MODES: tuple[str, ...] = ("evaluator",)
 """Data modes an evaluator trains on."""
-
-_PAPER_ARGS = tuple(inspect.signature(GraspEvaluator.__init__).parameters)[1:]
-_FAST_ARGS = tuple(inspect.signature(OnePassEvaluator.__init__).parameters)[1:]
 
 
 def binary_metrics(scores: torch.Tensor, labels: torch.Tensor) -> dict[str, float]:
@@ -74,7 +70,7 @@ def binary_metrics(scores: torch.Tensor, labels: torch.Tensor) -> dict[str, floa
     return out | {"auroc": float(auroc), "ap": float(ap)}
 
 
-class GraspEvaluatorModule(OptimMixin):
+class GraspEvaluatorModule(GraspModule):
     """BCE loss, accuracy / AUROC / AP logging and optimiser around the grasp evaluator.
 
     Every argument is a plain type and is saved by ``save_hyperparameters()``, so
@@ -131,28 +127,10 @@ class GraspEvaluatorModule(OptimMixin):
     ) -> None:
         hp = plain_hparams(locals())
         super().__init__()
-        if input_mode not in EVALUATOR_INPUT_MODES:
-            raise ValueError(
-                f"input_mode: expected one of {list(EVALUATOR_INPUT_MODES)} for an evaluator, "
-                f"got {input_mode!r}"
-            )
-        check_arch(arch, format_version)
-        check_optim_args(lr, betas, constant_epochs, decay_epochs)
-        self.save_hyperparameters(hp)
-        names = _FAST_ARGS if arch == "fast" else _PAPER_ARGS
-        net_cls = OnePassEvaluator if arch == "fast" else GraspEvaluator
-        self.net: OnePassEvaluator | GraspEvaluator = net_cls(**{k: hp[k] for k in names})
+        self._save_checked_hparams(hp, EVALUATOR_INPUT_MODES, "an evaluator")
+        nets = {"fast": OnePassEvaluator, "paper": GraspEvaluator}
+        self.net = cast(OnePassEvaluator | GraspEvaluator, self._build_net(hp, nets))
         self._val: list[tuple[torch.Tensor, torch.Tensor]] = []
-
-    @property
-    def input_mode(self) -> str:
-        """The data mode this model needs (``evaluator``)."""
-        return str(self.hparams["input_mode"])
-
-    @property
-    def arch(self) -> str:
-        """``fast`` or ``paper``."""
-        return str(self.hparams["arch"])
 
     def forward(self, points: torch.Tensor, grasps: torch.Tensor) -> torch.Tensor:
         """Success logits.
@@ -169,8 +147,7 @@ class GraspEvaluatorModule(OptimMixin):
         if grasps.ndim == 3:
             return self.net(points, grasps)
         b, gsz = grasps.shape[:2]
-        n = points.shape[1]
-        pts = points[:, None].expand(b, gsz, n, 3).reshape(b * gsz, n, 3)
+        pts = per_grasp_copies(points, gsz)
         return self.net(pts, grasps.reshape(b * gsz, 4, 4)).reshape(b, gsz)
 
     def _step(self, batch: dict[str, Any], stage: str) -> tuple[torch.Tensor, torch.Tensor]:

@@ -21,6 +21,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from cgs.geometry import control_points, matrix_to_pose7, quaternion_to_matrix, rt_to_matrix
+from cgs.models.components.common import eval_mode, one_cloud, prepare_cloud
 from cgs.models.components.pointnet2 import (
     DEFAULT_FC_DIMS,
     DEFAULT_SA_MLPS,
@@ -34,13 +35,15 @@ from cgs.models.components.pointnet2 import (
 __all__ = [
     "GRASP_ENCODINGS",
     "LATENT_PRIORS",
+    "CVAEBase",
     "GraspCVAE",
     "GraspDecoder",
-    "center_cloud",
-    "check_cloud_batch",
     "control_point_l1",
+    "elbo_terms",
     "encode_grasps",
     "kl_divergence",
+    "prior_latents",
+    "reparameterize",
 ]
 
 GRASP_ENCODINGS: dict[str, int] = {"mat16": 16, "pose7": 7}
@@ -52,48 +55,6 @@ LATENT_PRIORS: tuple[str, ...] = ("normal", "uniform")
 
 UNIFORM_PRIOR_BOUND = 2.0
 """Half width of the uniform latent prior."""
-
-
-def check_cloud_batch(
-    points: torch.Tensor, features: torch.Tensor | None, in_features: int
-) -> torch.Tensor:
-    """Validate a batch of clouds and return the features as a (B, N, C) tensor.
-
-    Args:
-        points: (B, N, 3) points.
-        features: (B, N, C) per-point features, or None when ``in_features == 0``.
-        in_features: the width C the network was built for.
-
-    Returns:
-        (B, N, C) features (an empty (B, N, 0) tensor when C = 0 and None was given).
-    """
-    if points.ndim != 3 or points.shape[-1] != 3:
-        raise ValueError(f"points: expected shape (B, N, 3), got {tuple(points.shape)}")
-    b, n, _ = points.shape
-    if features is None:
-        if in_features != 0:
-            raise ValueError(f"features: expected a (B, N, {in_features}) tensor, got None")
-        return points.new_zeros(b, n, 0)
-    if features.shape != (b, n, in_features):
-        raise ValueError(
-            f"features: expected shape ({b}, {n}, {in_features}) to match points "
-            f"{tuple(points.shape)}, got {tuple(features.shape)}"
-        )
-    return features.to(points.dtype)
-
-
-def center_cloud(points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """Subtract each cloud's centroid.
-
-    Args:
-        points: (B, N, 3) points, frame F.
-
-    Returns:
-        centred: (B, N, 3) points minus their centroid.
-        centroid: (B, 1, 3) centroids in F.
-    """
-    centroid = points.mean(dim=1, keepdim=True)
-    return points - centroid, centroid
 
 
 def encode_grasps(grasps: torch.Tensor, encoding: str) -> torch.Tensor:
@@ -227,6 +188,88 @@ def prior_latents(
     return (2 * u - 1) * UNIFORM_PRIOR_BOUND
 
 
+class CVAEBase(nn.Module):
+    """What the paper CVAE and the one-pass CVAE share: their checked settings, the way a cloud
+    comes in (:meth:`_prepare`), the ELBO (:meth:`loss`) and where sampled latents come from.
+
+    Subclasses build their networks after ``super().__init__(...)``; they must have a
+    ``mu_head`` (its weight gives the dtype and device of inputs and latents).
+
+    Args:
+        in_features, latent_size, grasp_encoding, latent_prior, center_input, gripper: see
+            :class:`GraspCVAE`.
+    """
+
+    mu_head: nn.Linear
+
+    def __init__(
+        self,
+        in_features: int,
+        latent_size: int,
+        grasp_encoding: str,
+        latent_prior: str,
+        center_input: bool,
+        gripper: str,
+    ) -> None:
+        super().__init__()
+        if grasp_encoding not in GRASP_ENCODINGS:
+            raise ValueError(
+                f"grasp_encoding: expected one of {list(GRASP_ENCODINGS)}, got {grasp_encoding!r}"
+            )
+        if latent_prior not in LATENT_PRIORS:
+            raise ValueError(
+                f"latent_prior: expected one of {list(LATENT_PRIORS)}, got {latent_prior!r}"
+            )
+        if in_features < 0 or latent_size < 1:
+            raise ValueError(
+                f"in_features, latent_size: expected >= 0 and >= 1, got {in_features}, "
+                f"{latent_size}"
+            )
+        self.in_features = int(in_features)
+        self.latent_size = int(latent_size)
+        self.grasp_encoding = grasp_encoding
+        self.latent_prior = latent_prior
+        self.center_input = bool(center_input)
+        self.gripper = gripper
+
+    def _prepare(
+        self, points: torch.Tensor, features: torch.Tensor | None
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(B, N, 3) points in the network frame, (B, N, C) features, (B, 1, 3) centroids."""
+        return prepare_cloud(
+            points, features, self.in_features, self.center_input, self.mu_head.weight.dtype
+        )
+
+    def _latents(
+        self, num_samples: int, z: torch.Tensor | None, generator: torch.Generator | None
+    ) -> torch.Tensor:
+        """The (S, L) latents of :meth:`sample`: ``z`` checked, or S drawn from the prior."""
+        if z is None:
+            shape = (int(num_samples), self.latent_size)
+            return prior_latents(shape, self.latent_prior, self.mu_head.weight, generator)
+        if z.shape != (num_samples, self.latent_size):
+            raise ValueError(
+                f"z: expected shape ({num_samples}, {self.latent_size}), got {tuple(z.shape)}"
+            )
+        return z
+
+    def loss(
+        self, out: dict[str, torch.Tensor], grasps: torch.Tensor, kl_weight: float = 0.01
+    ) -> dict[str, torch.Tensor]:
+        """ELBO terms over every grasp: control-point L1 reconstruction + ``kl_weight`` * KL.
+
+        Args:
+            out: the output of ``forward`` (``grasps``, ``mu``, ``logvar``).
+            grasps: target grasp poses, frame F, shaped like ``out["grasps"]``.
+            kl_weight: alpha, weight of the KL term.
+
+        Returns:
+            Scalars ``loss``, ``recon`` (mean of :func:`control_point_l1`), ``kl`` (mean of
+            :func:`kl_divergence`) over every grasp.
+        """
+        return elbo_terms(out["grasps"], grasps, out["mu"], out["logvar"], self.gripper, kl_weight)
+
+
 class GraspDecoder(nn.Module):
     """Q(G | O, A, z): PointNet++ on the cloud with per-point features ``[features, z]``.
 
@@ -276,7 +319,7 @@ class GraspDecoder(nn.Module):
         return q, self.t_head(h).to(points.dtype)
 
 
-class GraspCVAE(nn.Module):
+class GraspCVAE(CVAEBase):
     """Conditional VAE over grasp poses given a point cloud with per-point features.
 
     Args:
@@ -306,26 +349,9 @@ class GraspCVAE(nn.Module):
         sa_mlps: Sequence[Sequence[int]] = DEFAULT_SA_MLPS,
         fc_dims: Sequence[int] = DEFAULT_FC_DIMS,
     ) -> None:
-        super().__init__()
-        if grasp_encoding not in GRASP_ENCODINGS:
-            raise ValueError(
-                f"grasp_encoding: expected one of {list(GRASP_ENCODINGS)}, got {grasp_encoding!r}"
-            )
-        if latent_prior not in LATENT_PRIORS:
-            raise ValueError(
-                f"latent_prior: expected one of {list(LATENT_PRIORS)}, got {latent_prior!r}"
-            )
-        if in_features < 0 or latent_size < 1:
-            raise ValueError(
-                f"in_features, latent_size: expected >= 0 and >= 1, got {in_features}, "
-                f"{latent_size}"
-            )
-        self.in_features = int(in_features)
-        self.latent_size = int(latent_size)
-        self.grasp_encoding = grasp_encoding
-        self.latent_prior = latent_prior
-        self.center_input = bool(center_input)
-        self.gripper = gripper
+        super().__init__(
+            in_features, latent_size, grasp_encoding, latent_prior, center_input, gripper
+        )
         backbone = dict(
             sa_npoints=sa_npoints,
             sa_radii=sa_radii,
@@ -339,18 +365,6 @@ class GraspCVAE(nn.Module):
         self.decoder = GraspDecoder(self.in_features, self.latent_size, **backbone)
 
     # -- internals -----------------------------------------------------------------------------
-
-    def _prepare(
-        self, points: torch.Tensor, features: torch.Tensor | None
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        # Inputs in the weights' dtype (float64 clouds from numpy would not mix with them).
-        points = points.to(self.mu_head.weight.dtype)
-        feats = check_cloud_batch(points, features, self.in_features)
-        if self.center_input:
-            pc, centroid = center_cloud(points)
-        else:
-            pc, centroid = points, points.new_zeros(points.shape[0], 1, 3)
-        return pc, feats, centroid
 
     @staticmethod
     def _to_pose(q: torch.Tensor, t: torch.Tensor, centroid: torch.Tensor) -> torch.Tensor:
@@ -428,22 +442,6 @@ class GraspCVAE(nn.Module):
         z = reparameterize(mu, logvar, self.training, generator)
         return {"grasps": self.decode(points, features, z), "mu": mu, "logvar": logvar, "z": z}
 
-    def loss(
-        self, out: dict[str, torch.Tensor], grasps: torch.Tensor, kl_weight: float = 0.01
-    ) -> dict[str, torch.Tensor]:
-        """ELBO terms: control-point L1 reconstruction + ``kl_weight`` * KL.
-
-        Args:
-            out: the output of :meth:`forward`.
-            grasps: (B, 4, 4) target grasp poses, frame F.
-            kl_weight: alpha, weight of the KL term.
-
-        Returns:
-            Scalars ``loss``, ``recon`` (batch mean of :func:`control_point_l1`), ``kl`` (batch
-            mean of :func:`kl_divergence`).
-        """
-        return elbo_terms(out["grasps"], grasps, out["mu"], out["logvar"], self.gripper, kl_weight)
-
     def sample_latents(
         self, num_samples: int, generator: torch.Generator | None = None
     ) -> torch.Tensor:
@@ -456,8 +454,7 @@ class GraspCVAE(nn.Module):
         Returns:
             (S, L) codes, N(0, I) or U[-2, 2]^L per ``latent_prior``.
         """
-        shape = (int(num_samples), self.latent_size)
-        return prior_latents(shape, self.latent_prior, next(self.parameters()), generator)
+        return self._latents(num_samples, None, generator)
 
     @torch.no_grad()
     def sample(
@@ -486,27 +483,14 @@ class GraspCVAE(nn.Module):
         Returns:
             (S, 4, 4) grasp poses, frame F.
         """
-        if points.ndim == 2:
-            points = points[None]
-            features = None if features is None else features[None]
-        if points.shape[0] != 1:
-            raise ValueError(
-                f"points: expected one cloud, (N, 3) or (1, N, 3), got {tuple(points.shape)}"
-            )
+        points, features = one_cloud(points, features)
         if chunk_size < 1:
             raise ValueError(f"chunk_size: expected >= 1, got {chunk_size}")
         pc, feats, centroid = self._prepare(points, features)
-        if z is None:
-            z = self.sample_latents(num_samples, generator)
-        elif z.shape != (num_samples, self.latent_size):
-            raise ValueError(
-                f"z: expected shape ({num_samples}, {self.latent_size}), got {tuple(z.shape)}"
-            )
-        was_training = self.training
-        self.eval()
-        try:
+        z = self._latents(num_samples, z, generator)
+        out = []
+        with eval_mode(self):
             groupings = self.decoder.backbone.group(pc)
-            out = []
             n = pc.shape[1]
             for zc in z.to(pc.dtype).split(chunk_size):
                 s = zc.shape[0]
@@ -514,8 +498,6 @@ class GraspCVAE(nn.Module):
                     pc.expand(s, n, 3), feats.expand(s, n, self.in_features), zc, groupings
                 )
                 out.append(self._to_pose(q, t, centroid.expand(s, 1, 3)))
-        finally:
-            self.train(was_training)
         if not out:
             return pc.new_zeros(0, 4, 4)
         return torch.cat(out)

@@ -17,7 +17,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from cgs.geometry import control_points
-from cgs.models.components.cvae import center_cloud
+from cgs.models.components.common import center_cloud, eval_mode, one_cloud_and_grasps
 from cgs.models.components.pointnet2 import (
     DEFAULT_FC_DIMS,
     DEFAULT_SA_MLPS,
@@ -27,7 +27,7 @@ from cgs.models.components.pointnet2 import (
     PointNet2,
 )
 
-__all__ = ["GraspEvaluator", "evaluator_input"]
+__all__ = ["EvaluatorBase", "GraspEvaluator", "evaluator_input", "success_bce"]
 
 
 def evaluator_input(
@@ -70,7 +70,33 @@ def success_bce(logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
     return F.binary_cross_entropy_with_logits(logits.float(), labels.float())
 
 
-class GraspEvaluator(nn.Module):
+class EvaluatorBase(nn.Module):
+    """What the paper evaluator and the one-pass evaluator share: their settings and the loss.
+
+    Args:
+        center_input: work on the cloud (and its grasps) minus the cloud's centroid.
+        gripper: gripper name giving the control points.
+    """
+
+    def __init__(self, center_input: bool, gripper: str) -> None:
+        super().__init__()
+        self.center_input = bool(center_input)
+        self.gripper = gripper
+
+    def loss(self, logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
+        """Mean binary cross-entropy over every grasp.
+
+        Args:
+            logits: (B,) or (B, G) logits from ``forward``.
+            labels: targets in {0, 1}, the same shape.
+
+        Returns:
+            Scalar loss.
+        """
+        return success_bce(logits, labels)
+
+
+class GraspEvaluator(EvaluatorBase):
     """Success classifier for (cloud, grasp) pairs.
 
     Args:
@@ -90,9 +116,7 @@ class GraspEvaluator(nn.Module):
         sa_mlps: Sequence[Sequence[int]] = DEFAULT_SA_MLPS,
         fc_dims: Sequence[int] = DEFAULT_FC_DIMS,
     ) -> None:
-        super().__init__()
-        self.center_input = bool(center_input)
-        self.gripper = gripper
+        super().__init__(center_input, gripper)
         self.backbone = PointNet2(
             1,
             sa_npoints=sa_npoints,
@@ -124,18 +148,6 @@ class GraspEvaluator(nn.Module):
         xyz, flags = evaluator_input(points, grasps, self.gripper)
         return self.head(self.backbone(xyz, flags))[:, 0].to(points.dtype)
 
-    def loss(self, logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
-        """Mean binary cross-entropy.
-
-        Args:
-            logits: (B,) logits from :meth:`forward`.
-            labels: (B,) targets in {0, 1}.
-
-        Returns:
-            Scalar loss.
-        """
-        return success_bce(logits, labels)
-
     @torch.no_grad()
     def score(
         self, points: torch.Tensor, grasps: torch.Tensor, chunk_size: int = 100
@@ -150,23 +162,12 @@ class GraspEvaluator(nn.Module):
         Returns:
             (G,) probabilities in [0, 1].
         """
-        if points.ndim == 2:
-            points = points[None]
-        if points.ndim != 3 or points.shape[0] != 1 or points.shape[-1] != 3:
-            raise ValueError(
-                f"points: expected one cloud, (N, 3) or (1, N, 3), got {tuple(points.shape)}"
-            )
-        if grasps.ndim != 3 or grasps.shape[-2:] != (4, 4):
-            raise ValueError(f"grasps: expected shape (G, 4, 4), got {tuple(grasps.shape)}")
+        points = one_cloud_and_grasps(points, grasps)
         if chunk_size < 1:
             raise ValueError(f"chunk_size: expected >= 1, got {chunk_size}")
-        was_training = self.training
-        self.eval()
-        try:
+        with eval_mode(self):
             out = [
                 torch.sigmoid(self(points.expand(g.shape[0], -1, -1), g))
                 for g in grasps.to(points.dtype).split(chunk_size)
             ]
-        finally:
-            self.train(was_training)
         return torch.cat(out) if out else points.new_zeros(0)

@@ -36,16 +36,15 @@ import torch.nn.functional as F
 from torch import nn
 
 from cgs.geometry import get_gripper, quaternion_to_matrix, rt_to_matrix
+from cgs.models.components.common import center_cloud, eval_mode, one_cloud, one_cloud_and_grasps
 from cgs.models.components.cvae import (
     GRASP_ENCODINGS,
-    center_cloud,
-    check_cloud_batch,
-    elbo_terms,
+    CVAEBase,
     encode_grasps,
     prior_latents,
     reparameterize,
 )
-from cgs.models.components.evaluator import success_bce
+from cgs.models.components.evaluator import EvaluatorBase
 from cgs.models.components.pointnet2 import (
     DEFAULT_SA_MLPS,
     DEFAULT_SA_NPOINTS,
@@ -224,7 +223,7 @@ class CentreAttention(nn.Module):
         return self.out(ctx.transpose(1, 2).reshape(b, g, self.dim))
 
 
-class OnePassCVAE(nn.Module):
+class OnePassCVAE(CVAEBase):
     """The grasp CVAE with one backbone pass per cloud (VCGS, GraspNet, GraspNet-TaI).
 
     Args:
@@ -259,24 +258,11 @@ class OnePassCVAE(nn.Module):
         attention_dim: int = 64,
         attention_heads: int = 4,
     ) -> None:
-        super().__init__()
-        if grasp_encoding not in GRASP_ENCODINGS:
-            raise ValueError(
-                f"grasp_encoding: expected one of {list(GRASP_ENCODINGS)}, got {grasp_encoding!r}"
-            )
-        if latent_prior not in ("normal", "uniform"):
-            raise ValueError(f"latent_prior: expected 'normal' or 'uniform', got {latent_prior!r}")
-        if in_features < 0 or latent_size < 1 or hidden < 1:
-            raise ValueError(
-                "in_features, latent_size, hidden: expected >= 0, >= 1, >= 1, got "
-                f"{in_features}, {latent_size}, {hidden}"
-            )
-        self.in_features = int(in_features)
-        self.latent_size = int(latent_size)
-        self.grasp_encoding = grasp_encoding
-        self.latent_prior = latent_prior
-        self.center_input = bool(center_input)
-        self.gripper = gripper
+        super().__init__(
+            in_features, latent_size, grasp_encoding, latent_prior, center_input, gripper
+        )
+        if hidden < 1:
+            raise ValueError(f"hidden: expected >= 1, got {hidden}")
         self.backbone = _backbone(in_features, sa_npoints, sa_radii, sa_nsamples, sa_mlps)
         g = self.backbone.global_features
         # The cloud, the grasp and z each get an embedding of the same width before they are
@@ -311,17 +297,6 @@ class OnePassCVAE(nn.Module):
     def min_points(self) -> int:
         """Fewest points per cloud the backbone accepts."""
         return self.backbone.min_points
-
-    def _prepare(
-        self, points: torch.Tensor, features: torch.Tensor | None
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        points = points.to(self.mu_head.weight.dtype)
-        feats = check_cloud_batch(points, features, self.in_features)
-        if self.center_input:
-            pc, centroid = center_cloud(points)
-        else:
-            pc, centroid = points, points.new_zeros(points.shape[0], 1, 3)
-        return pc, feats, centroid
 
     def encode_cloud(
         self, points: torch.Tensor, features: torch.Tensor | None
@@ -424,21 +399,6 @@ class OnePassCVAE(nn.Module):
         z = reparameterize(mu, logvar, self.training, generator)
         return {"grasps": self.decode(code, centroid, z), "mu": mu, "logvar": logvar, "z": z}
 
-    def loss(
-        self, out: dict[str, torch.Tensor], grasps: torch.Tensor, kl_weight: float = 0.01
-    ) -> dict[str, torch.Tensor]:
-        """ELBO terms over every grasp: control-point L1 + ``kl_weight`` * KL.
-
-        Args:
-            out: the output of :meth:`forward`.
-            grasps: (B, G, 4, 4) target grasps, frame F.
-            kl_weight: alpha.
-
-        Returns:
-            Scalars ``loss``, ``recon``, ``kl`` (means over the B x G grasps).
-        """
-        return elbo_terms(out["grasps"], grasps, out["mu"], out["logvar"], self.gripper, kl_weight)
-
     def sample_latents(
         self, shape: tuple[int, ...], generator: torch.Generator | None = None
     ) -> torch.Tensor:
@@ -465,14 +425,10 @@ class OnePassCVAE(nn.Module):
         Returns:
             (B, S, 4, 4) grasp poses, frame F.
         """
-        was_training = self.training
-        self.eval()
-        try:
+        with eval_mode(self):
             code, centroid = self.encode_cloud(points, features)
             z = self.sample_latents((points.shape[0], int(num_samples)), generator)
             return self.decode(code, centroid, z)
-        finally:
-            self.train(was_training)
 
     @torch.no_grad()
     def sample(
@@ -498,29 +454,14 @@ class OnePassCVAE(nn.Module):
         Returns:
             (S, 4, 4) grasp poses, frame F.
         """
-        if points.ndim == 2:
-            points = points[None]
-            features = None if features is None else features[None]
-        if points.shape[0] != 1:
-            raise ValueError(
-                f"points: expected one cloud, (N, 3) or (1, N, 3), got {tuple(points.shape)}"
-            )
-        was_training = self.training
-        self.eval()
-        try:
+        points, features = one_cloud(points, features)
+        with eval_mode(self):
             code, centroid = self.encode_cloud(points, features)
-            if z is None:
-                z = self.sample_latents((int(num_samples),), generator)
-            elif z.shape != (num_samples, self.latent_size):
-                raise ValueError(
-                    f"z: expected shape ({num_samples}, {self.latent_size}), got {tuple(z.shape)}"
-                )
+            z = self._latents(num_samples, z, generator)
             return self.decode(code, centroid, z[None])[0]
-        finally:
-            self.train(was_training)
 
 
-class OnePassEvaluator(nn.Module):
+class OnePassEvaluator(EvaluatorBase):
     """Grasp success classifier with one backbone pass per object cloud.
 
     Args:
@@ -557,7 +498,7 @@ class OnePassEvaluator(nn.Module):
         local_anchors: str = "center",
         occupancy: bool = False,
     ) -> None:
-        super().__init__()
+        super().__init__(center_input, gripper)
         if local_anchors not in LOCAL_ANCHORS:
             raise ValueError(
                 f"local_anchors: expected one of {list(LOCAL_ANCHORS)}, got {local_anchors!r}"
@@ -567,8 +508,6 @@ class OnePassEvaluator(nn.Module):
                 "hidden, local_points, local_dim: expected >= 1, got "
                 f"{hidden}, {local_points}, {local_dim}"
             )
-        self.center_input = bool(center_input)
-        self.gripper = gripper
         get_gripper(gripper)  # unknown names fail here, not at the first forward
         self.backbone = _backbone(0, sa_npoints, sa_radii, sa_nsamples, sa_mlps)
         g = self.backbone.global_features
@@ -615,11 +554,7 @@ class OnePassEvaluator(nn.Module):
         """
         if points.ndim != 3 or points.shape[-1] != 3:
             raise ValueError(f"points: expected shape (B, N, 3), got {tuple(points.shape)}")
-        points = points.to(self.head.weight.dtype)
-        if self.center_input:
-            pc, centroid = center_cloud(points)
-        else:
-            pc, centroid = points, points.new_zeros(points.shape[0], 1, 3)
+        pc, centroid = center_cloud(points.to(self.head.weight.dtype), self.center_input)
         code = encode_cloud(self.backbone, pc, pc.new_zeros(*pc.shape[:2], 0))
         out = {"global": self.global_proj(code.global_feat), "points": pc}
         if self.local:
@@ -735,18 +670,6 @@ class OnePassEvaluator(nn.Module):
         logits = self.score_encoded(enc, centroid, grasps[:, None] if single else grasps)
         return logits[:, 0] if single else logits
 
-    def loss(self, logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
-        """Mean binary cross-entropy over every grasp.
-
-        Args:
-            logits: (B, G) or (B,) logits.
-            labels: targets in {0, 1}, same shape.
-
-        Returns:
-            Scalar loss.
-        """
-        return success_bce(logits, labels)
-
     @torch.no_grad()
     def score(
         self, points: torch.Tensor, grasps: torch.Tensor, chunk_size: int = 100
@@ -761,18 +684,7 @@ class OnePassEvaluator(nn.Module):
         Returns:
             (G,) probabilities in [0, 1].
         """
-        if points.ndim == 2:
-            points = points[None]
-        if points.ndim != 3 or points.shape[0] != 1 or points.shape[-1] != 3:
-            raise ValueError(
-                f"points: expected one cloud, (N, 3) or (1, N, 3), got {tuple(points.shape)}"
-            )
-        if grasps.ndim != 3 or grasps.shape[-2:] != (4, 4):
-            raise ValueError(f"grasps: expected shape (G, 4, 4), got {tuple(grasps.shape)}")
-        was_training = self.training
-        self.eval()
-        try:
+        points = one_cloud_and_grasps(points, grasps)
+        with eval_mode(self):
             enc, centroid = self.encode_cloud(points)
             return torch.sigmoid(self.score_encoded(enc, centroid, grasps[None]))[0]
-        finally:
-            self.train(was_training)
