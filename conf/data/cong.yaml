@@ -18,7 +18,9 @@ center: true
 train_split: train
 val_split: val
 test_split: test
-evaluator_mix: [0.3, 0.4, 0.3]   # positives, hard negatives, simulated negatives
+evaluator_mix: [0.3, 0.4, 0.3]   # positives, hard negatives, simulated negatives[, on-policy]
+# The samplers' own shake-tested grasps (python -m cgs.data.onpolicy): a 4th evaluator_mix share.
+onpolicy_path: null
 in_memory: false
 index_in_memory: false   # true: ~1.5x faster random reads, 20 B/example of RAM
 shuffle: true

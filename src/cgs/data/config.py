@@ -548,7 +548,8 @@ class DataConfig:
         val_split: split served by ``val_dataloader``.
         test_split: split served by ``test_dataloader``.
         evaluator_mix: shares of positives, hard negatives (perturbed positives that collide or
-            fail) and simulated negatives in evaluator mode (6-DOF GraspNet: 0.3, 0.4, 0.3).
+            fail) and simulated negatives in evaluator mode (6-DOF GraspNet: 0.3, 0.4, 0.3);
+            a fourth share draws the samplers' own labelled grasps of ``onpolicy_path``.
         in_memory: read the whole store into memory first (fast; only for small stores).
         index_in_memory: keep the per-example index (20 bytes per example) in memory: about
             1.5x faster random reads; memory then grows with the store (0.29 GB at paper scale).
@@ -562,6 +563,9 @@ class DataConfig:
         extra_paths: more stores served beside ``path`` (e.g. an ACRONYM store with FleX
             labels next to the built-in one); each split is the union of that split of every
             store, and every store must have the cloud size of ``path``.
+        onpolicy_path: the samplers' own shake-tested grasps on ``path``'s objects
+            (:mod:`cgs.data.onpolicy`), served in evaluator mode as the fourth
+            ``evaluator_mix`` share; None serves the store's candidates only.
     """
 
     _target_: str = "cgs.data.datamodule.CongDataModule"
@@ -582,6 +586,7 @@ class DataConfig:
     drop_last: bool = False
     grasps_per_example: int = 1
     extra_paths: list[str] = field(default_factory=list)
+    onpolicy_path: str | None = None
 
     def __post_init__(self) -> None:
         _choice("data", "mode", self.mode, MODES)
@@ -597,9 +602,15 @@ class DataConfig:
         _positive("data", batch_size=self.batch_size)
         _non_negative("data", num_workers=self.num_workers)
         mix = list(self.evaluator_mix)
-        if len(mix) != 3 or min(mix) < 0 or sum(mix) <= 0:
+        if len(mix) not in (3, 4) or min(mix) < 0 or sum(mix) <= 0:
             raise ValueError(
-                f"data.evaluator_mix: expected 3 non-negative shares with a positive sum, got {mix}"
+                "data.evaluator_mix: expected 3 (or 4, with data.onpolicy_path) non-negative "
+                f"shares with a positive sum, got {mix}"
+            )
+        if len(mix) == 4 and mix[3] > 0 and not self.onpolicy_path:
+            raise ValueError(
+                f"data.evaluator_mix: a fourth share ({mix[3]}) draws on-policy grasps, but "
+                "data.onpolicy_path is not set"
             )
 
 

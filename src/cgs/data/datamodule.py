@@ -19,7 +19,8 @@ key              shape, dtype          meaning
                                        grasps to score (evaluator)
 ``label``        (B, G) float32        evaluator only: 1 success, 0 failure ((B,) for G = 1)
 ``kind``         (B, G) int64          evaluator only: 0 positive, 1 hard negative, 2 sim
-                                       negative ((B,) for G = 1)
+                                       negative, 3 a sampler's own grasp (on-policy,
+                                       ``onpolicy_path``) ((B,) for G = 1)
 ``object_id``    (B,) int64            object row in the store
 ``example_id``   (B,) int64            example index within the split
 ``offset``       (B, 3) float32        what was subtracted (camera frame = points + offset)
@@ -77,6 +78,8 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
         in_memory: load the store into memory.
         index_in_memory: keep only the per-example index in memory.
         grasps_per_example: G, grasps served per example (1 keeps the (4, 4) shape).
+        onpolicy_path: labelled sampler grasps of this store (:mod:`cgs.data.onpolicy`),
+            served as a fourth evaluator kind; ``evaluator_mix`` then has four shares.
     """
 
     def __init__(
@@ -85,10 +88,11 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
         split: str,
         mode: str,
         center: bool = True,
-        evaluator_mix: tuple[float, float, float] = (0.3, 0.4, 0.3),
+        evaluator_mix: tuple[float, ...] = (0.3, 0.4, 0.3),
         in_memory: bool = False,
         index_in_memory: bool = False,
         grasps_per_example: int = 1,
+        onpolicy_path: str | None = None,
     ) -> None:
         if int(grasps_per_example) < 1:
             raise ValueError(f"grasps_per_example: expected >= 1, got {grasps_per_example}")
@@ -96,6 +100,13 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
         self.path, self.split, self.mode, self.center = path, split, mode, center
         self.index_in_memory = index_in_memory
         mix = np.asarray(evaluator_mix, float)
+        self.onpolicy = None
+        if onpolicy_path:
+            from cgs.data.onpolicy import load_onpolicy
+
+            self.onpolicy = load_onpolicy(onpolicy_path)
+        if len(mix) == 3:
+            mix = np.append(mix, 0.0)
         self.mix = mix / mix.sum()
         self.in_memory = in_memory
         self._store: CongStore | None = self._open()
@@ -133,9 +144,10 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
             pos = np.flatnonzero(g["success"])
             hard = np.flatnonzero(~g["success"] & (g["source"] == SOURCE_PERTURBED))
             sim = np.flatnonzero(~g["success"] & (g["source"] != SOURCE_PERTURBED))
+            own = self.onpolicy.of_object(obj) if self.onpolicy is not None else np.zeros(0, int)
             if len(self._cats) > 64:
                 self._cats.clear()
-            self._cats[obj] = [pos, hard, sim]
+            self._cats[obj] = [pos, hard, sim, own]
         return self._cats[obj]
 
     def _pick(self, gen: np.random.Generator, n: int) -> np.ndarray:
@@ -163,11 +175,19 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
         else:
             cats = self._categories(obj)
             p = self.mix * np.array([len(c) > 0 for c in cats])
-            kinds = gen.choice(3, size=self.grasps_per_example, p=p / p.sum())
+            kinds = gen.choice(4, size=self.grasps_per_example, p=p / p.sum())
             idx = np.array([cats[k][gen.integers(len(cats[k]))] for k in kinds], np.int64)
             g = self.store.object_grasps(obj)
-            grasps = T @ g["pose"][idx]
-            out["label"] = torch.from_numpy(g["success"][idx].astype(np.float32))
+            own = kinds == 3
+            pose = np.empty((len(idx), 4, 4), np.float32)
+            label = np.empty(len(idx), np.float32)
+            pose[~own], label[~own] = g["pose"][idx[~own]], g["success"][idx[~own]]
+            if own.any():
+                assert self.onpolicy is not None
+                a = self.onpolicy.arrays
+                pose[own], label[own] = a["pose"][idx[own]], a["success"][idx[own]]
+            grasps = T @ pose
+            out["label"] = torch.from_numpy(label)
             out["kind"] = torch.from_numpy(kinds.astype(np.int64))
         view_points, view_mask = points, mask
         if self.mode == "tai":
@@ -269,19 +289,21 @@ class CongDataModule(L.LightningDataModule):
     def _dataset(self, split: str) -> CongDataset | StoreUnion:
         if split not in self.datasets:
             c = self.cfg
-            m0, m1, m2 = c.evaluator_mix
+            mix = tuple(float(m) for m in c.evaluator_mix)
+            onpolicy = str(Path(c.onpolicy_path).expanduser()) if c.onpolicy_path else None
             parts = [
                 CongDataset(
                     str(Path(path).expanduser()),
                     split,
                     c.mode,
                     c.center,
-                    (float(m0), float(m1), float(m2)),
+                    mix,
                     c.in_memory,
                     c.index_in_memory,
                     c.grasps_per_example,
+                    onpolicy if k == 0 and c.mode == "evaluator" else None,
                 )
-                for path in [c.path, *c.extra_paths]
+                for k, path in enumerate([c.path, *c.extra_paths])
             ]
             self.datasets[split] = parts[0] if len(parts) == 1 else StoreUnion(parts)
         return self.datasets[split]

@@ -1,0 +1,277 @@
+"""On-policy evaluator data: the samplers' own grasps on a store's views, shake-tested.
+
+The evaluator learns from the dataset's candidates (antipodal grasps and their perturbations,
+collision-free by construction) and then ranks CVAE grasps it never saw, many of which start
+inside the object. Here each trained sampler is run on the store's views, its grasps are
+labelled by the shake test (the simulator is the oracle), and the result is written beside the
+store so that the evaluator trains on candidates and sampler grasps together
+(``data.onpolicy_path``; NVIDIA's GraspGen trains its discriminator this way, "on-generator").
+
+``python -m cgs.data.onpolicy STORE OUT [--samplers vcgs graspnet] [--examples 4] [--grasps 32]``
+
+Layout of ``OUT``: ``shards/object_<row>.npz`` per finished object (an interrupted run resumes
+from them) and ``onpolicy.npz`` once every object is done, with per grasp:
+
+===========  ================  ===============================================================
+key          shape, dtype      meaning
+===========  ================  ===============================================================
+``object``   (K,) int64        object row in the store
+``example``  (K,) int64        the store example (split ``all``) whose view it was sampled on
+``sampler``  (K,) int8         index into the ``samplers`` array
+``pose``     (K, 4, 4) f32     the grasp, object frame
+``success``  (K,) bool         the shake test held it
+``outcome``  (K,) int8         :class:`cgs.sim.Outcome`
+===========  ================  ===============================================================
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import logging
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm.auto import tqdm
+
+__all__ = ["ONPOLICY_FILE", "OnPolicyGrasps", "label_sampler_grasps", "load_onpolicy"]
+
+log = logging.getLogger("cgs.data.onpolicy")
+
+ONPOLICY_FILE = "onpolicy.npz"
+"""The merged file :func:`label_sampler_grasps` writes; :func:`load_onpolicy` reads."""
+
+KEYS = ("object", "example", "sampler", "pose", "success", "outcome")
+
+
+class OnPolicyGrasps:
+    """The labelled sampler grasps of one store, grouped by object row.
+
+    Attributes:
+        samplers: names of the samplers, indexed by ``sampler``.
+        arrays: the columns of :data:`KEYS` over all K grasps.
+    """
+
+    def __init__(self, arrays: dict[str, np.ndarray], samplers: list[str]) -> None:
+        self.arrays = arrays
+        self.samplers = samplers
+        order = np.argsort(arrays["object"], kind="stable")
+        self._order = order
+        obj = arrays["object"][order]
+        self._objects, starts = np.unique(obj, return_index=True)
+        self._bounds = dict(
+            zip(
+                self._objects.tolist(),
+                zip(starts.tolist(), [*starts[1:].tolist(), len(obj)], strict=True),
+                strict=True,
+            )
+        )
+
+    def __len__(self) -> int:
+        return len(self.arrays["object"])
+
+    def of_object(self, obj: int) -> np.ndarray:
+        """Indices into :attr:`arrays` of object row ``obj`` (empty when it has none)."""
+        span = self._bounds.get(int(obj))
+        if span is None:
+            return np.zeros(0, np.int64)
+        return self._order[span[0] : span[1]]
+
+
+def load_onpolicy(path: str | Path) -> OnPolicyGrasps:
+    """Read ``onpolicy.npz`` (the file, or the folder holding it).
+
+    Raises:
+        FileNotFoundError: no such file (the message says how to make it).
+        ValueError: a file without the expected columns.
+    """
+    p = Path(path).expanduser()
+    if p.is_dir():
+        p = p / ONPOLICY_FILE
+    if not p.is_file():
+        raise FileNotFoundError(
+            f"data.onpolicy_path: no {ONPOLICY_FILE} at {p}; make it with "
+            "`python -m cgs.data.onpolicy STORE OUT`"
+        )
+    with np.load(p, allow_pickle=False) as z:
+        missing = [k for k in (*KEYS, "samplers") if k not in z.files]
+        if missing:
+            raise ValueError(f"data.onpolicy_path {p}: expected columns {missing} too")
+        arrays = {k: np.asarray(z[k]) for k in KEYS}
+        samplers = [str(s) for s in z["samplers"]]
+    return OnPolicyGrasps(arrays, samplers)
+
+
+def _pick_examples(store: Any, obj: int, k: int, rng: np.random.Generator) -> np.ndarray:
+    """``k`` example indices (split ``all``) of object row ``obj``, spread over its views."""
+    a, b = int(store.example_offsets[obj]), int(store.example_offsets[obj + 1])
+    n = b - a
+    if n == 0:
+        return np.zeros(0, np.int64)
+    # Evenly spaced over the object's examples (ordered by view), each shifted at random.
+    edges = np.linspace(0, n, min(k, n) + 1)
+    picks = [
+        int(rng.integers(int(lo), max(int(lo) + 1, int(hi))))
+        for lo, hi in itertools.pairwise(edges)
+    ]
+    return a + np.asarray(picks, np.int64)
+
+
+def label_sampler_grasps(
+    store_path: str | Path,
+    out: str | Path,
+    samplers: tuple[str, ...] = ("vcgs", "graspnet"),
+    examples_per_object: int = 4,
+    grasps_per_example: int = 32,
+    sim: str = "paper",
+    seed: int = 0,
+    workers: int = 2,
+    progress: bool = True,
+) -> Path:
+    """Sample each shipped (or given) sampler on the store's views and shake-test its grasps.
+
+    Args:
+        store_path: a CONG store (every split is labelled: the evaluator trains on ``train``,
+            and the ``val`` / ``test`` objects measure it on the distribution it ranks).
+        out: output folder (resumes from its shards).
+        samplers: shipped names (``cgs.GraspSampler.from_pretrained``) or CVAE checkpoint
+            paths; their raw grasps are used (no evaluator, no collision check).
+        examples_per_object: target areas per object, spread over its views.
+        grasps_per_example: grasps each sampler draws per target area.
+        sim: the shake test's preset (``conf/sim``).
+        seed: randomness of the example choice and the samplers.
+        workers: shake-test processes.
+        progress: a progress bar over objects.
+
+    Returns:
+        The path of ``onpolicy.npz``.
+    """
+    from cgs.data.store import CongStore
+    from cgs.sampling.api import GraspSampler
+    from cgs.sim import evaluate_grasps, load_sim_config
+
+    for name, v in (
+        ("examples_per_object", examples_per_object),
+        ("grasps_per_example", grasps_per_example),
+    ):
+        if isinstance(v, bool) or int(v) != v or v < 1:
+            raise ValueError(f"{name}: expected an integer >= 1, got {v!r}")
+    store = CongStore(store_path)
+    out = Path(out).expanduser()
+    shards = out / "shards"
+    shards.mkdir(parents=True, exist_ok=True)
+    meta = {
+        "store": str(Path(store_path).expanduser()),
+        "store_hash": store.attrs.get("config_hash"),
+        "samplers": list(samplers),
+        "examples_per_object": int(examples_per_object),
+        "grasps_per_example": int(grasps_per_example),
+        "sim": sim,
+        "seed": int(seed),
+    }
+    meta_path = out / "meta.json"
+    if meta_path.is_file():
+        old = json.loads(meta_path.read_text())
+        if old != meta:
+            raise ValueError(
+                f"out {out}: holds on-policy grasps made with other settings ({old}); "
+                "give another folder or delete it"
+            )
+    else:
+        meta_path.write_text(json.dumps(meta, indent=2))
+    built = []
+    for s in samplers:
+        if str(s).endswith(".ckpt"):
+            built.append(GraspSampler.from_checkpoint(s, collision_check=False))
+        else:
+            built.append(
+                GraspSampler.from_pretrained(str(s), evaluator=False, collision_check=False)
+            )
+    cfg = load_sim_config(sim)
+    n_obj = store.counts["objects"]
+    bar = tqdm(range(n_obj), desc="on-policy objects", disable=not progress)
+    for obj in bar:
+        shard = shards / f"object_{obj:05d}.npz"
+        if shard.is_file():
+            continue
+        rng = np.random.default_rng([seed, obj])
+        cols: dict[str, list[np.ndarray]] = {k: [] for k in KEYS}
+        for e in _pick_examples(store, obj, examples_per_object, rng):
+            ex = store[int(e)]
+            T_obj_cam = np.linalg.inv(ex["T_cam_obj"].astype(np.float64))
+            for k, sampler in enumerate(built):
+                g = sampler.sample(
+                    ex["points"],
+                    ex["target_mask"],
+                    n=grasps_per_example,
+                    seed=int(rng.integers(2**31)),
+                )
+                cols["pose"].append((T_obj_cam @ g.poses).astype(np.float32))
+                cols["object"].append(np.full(len(g), obj, np.int64))
+                cols["example"].append(np.full(len(g), int(e), np.int64))
+                cols["sampler"].append(np.full(len(g), k, np.int8))
+        pose = np.concatenate(cols["pose"]) if cols["pose"] else np.zeros((0, 4, 4), np.float32)
+        result = evaluate_grasps(
+            store.sim_object(obj),
+            pose.astype(np.float64),
+            cfg,
+            seed=seed,
+            workers=workers,
+            progress=False,
+        )
+        arrays = {
+            k: np.concatenate(v) for k, v in cols.items() if k in ("object", "example", "sampler")
+        }
+        arrays.update(
+            pose=pose,
+            success=np.asarray(result.success, bool),
+            outcome=np.asarray(result.outcome, np.int8),
+        )
+        tmp = shard.with_suffix(".tmp.npz")
+        np.savez(tmp, **arrays)  # type: ignore[arg-type]
+        os.replace(tmp, shard)
+        bar.set_postfix(held=f"{arrays['success'].mean():.2f}")
+    bar.close()
+    parts = [dict(np.load(shards / f"object_{o:05d}.npz")) for o in range(n_obj)]
+    merged = {k: np.concatenate([p[k] for p in parts]) for k in KEYS}
+    merged["samplers"] = np.asarray([str(s) for s in samplers])
+    final = out / ONPOLICY_FILE
+    tmp = out / (ONPOLICY_FILE + ".tmp.npz")
+    np.savez(tmp, **merged)  # type: ignore[arg-type]
+    os.replace(tmp, final)
+    log.info(
+        "%d sampler grasps of %d objects, %.1f %% held -> %s",
+        len(merged["object"]),
+        n_obj,
+        100 * merged["success"].mean(),
+        final,
+    )
+    return final
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Command line: ``python -m cgs.data.onpolicy STORE OUT [options]``."""
+    p = argparse.ArgumentParser(
+        prog="python -m cgs.data.onpolicy", description=__doc__.split("\n\n")[0]
+    )
+    p.add_argument("store", help="CONG store folder")
+    p.add_argument("out", help="output folder (resumable)")
+    p.add_argument("--samplers", nargs="+", default=["vcgs", "graspnet"])
+    p.add_argument("--examples", type=int, default=4, help="target areas per object")
+    p.add_argument("--grasps", type=int, default=32, help="grasps per sampler and area")
+    p.add_argument("--sim", default="paper")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=2)
+    a = p.parse_args(argv)
+    path = label_sampler_grasps(
+        a.store, a.out, tuple(a.samplers), a.examples, a.grasps, a.sim, a.seed, a.workers
+    )
+    print(path)
+
+
+if __name__ == "__main__":
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    main()

@@ -1,0 +1,91 @@
+"""On-policy evaluator data: sampler grasps on a store's views, shake-tested, then served."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cgs.data.onpolicy import ONPOLICY_FILE, label_sampler_grasps, load_onpolicy
+
+
+@pytest.fixture(scope="module")
+def onpolicy(tiny_store: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("onpolicy")
+    return label_sampler_grasps(
+        tiny_store,
+        out,
+        ("vcgs",),
+        examples_per_object=1,
+        grasps_per_example=4,
+        workers=1,
+        progress=False,
+    )
+
+
+def test_labels_every_object_in_its_frame(onpolicy: Path, tiny_store: Path) -> None:
+    from cgs.data.store import CongStore
+
+    store = CongStore(tiny_store)
+    grasps = load_onpolicy(onpolicy)
+    assert grasps.samplers == ["vcgs"]
+    n_obj = store.counts["objects"]
+    assert len(grasps) == 4 * n_obj
+    for obj in range(n_obj):
+        idx = grasps.of_object(obj)
+        assert len(idx) == 4
+        # Each grasp was sampled on a view of its own object.
+        ex = grasps.arrays["example"][idx]
+        assert ((ex >= store.example_offsets[obj]) & (ex < store.example_offsets[obj + 1])).all()
+    assert set(np.unique(grasps.arrays["outcome"])) <= {0, 1, 2, 3, 4}
+    assert (grasps.arrays["success"] == (grasps.arrays["outcome"] == 0)).all()
+    rot = grasps.arrays["pose"][:, :3, :3].astype(np.float64)
+    assert np.allclose(rot @ rot.transpose(0, 2, 1), np.eye(3), atol=1e-4)
+
+
+def test_resumes_and_refuses_other_settings(onpolicy: Path, tiny_store: Path) -> None:
+    before = load_onpolicy(onpolicy).arrays["pose"]
+    (onpolicy.parent / ONPOLICY_FILE).unlink()
+    again = label_sampler_grasps(
+        tiny_store,
+        onpolicy.parent,
+        ("vcgs",),
+        examples_per_object=1,
+        grasps_per_example=4,
+        workers=1,
+        progress=False,
+    )  # every shard is there: nothing is sampled or simulated again
+    assert np.array_equal(load_onpolicy(again).arrays["pose"], before)
+    with pytest.raises(ValueError, match="other settings"):
+        label_sampler_grasps(tiny_store, onpolicy.parent, ("vcgs",), grasps_per_example=5)
+
+
+def test_evaluator_batches_serve_the_sampler_grasps(onpolicy: Path, tiny_store: Path) -> None:
+    from cgs.data.datamodule import CongDataset
+
+    ds = CongDataset(
+        str(tiny_store),
+        "all",
+        "evaluator",
+        evaluator_mix=(0, 0, 0, 1),
+        grasps_per_example=8,
+        onpolicy_path=str(onpolicy),
+    )
+    grasps = load_onpolicy(onpolicy)
+    item = ds[0]
+    assert (item["kind"] == 3).all()
+    obj = int(item["object_id"])
+    own = grasps.arrays["success"][grasps.of_object(obj)]
+    assert set(item["label"].numpy().tolist()) <= set(own.astype(np.float32).tolist())
+
+
+def test_bad_settings_are_named(tiny_store: Path, tmp_path: Path) -> None:
+    from cgs.data.config import DataConfig
+
+    with pytest.raises(ValueError, match="onpolicy_path is not set"):
+        DataConfig(path=str(tiny_store), mode="evaluator", evaluator_mix=[0.3, 0.3, 0.2, 0.2])
+    with pytest.raises(FileNotFoundError, match=r"python -m cgs\.data\.onpolicy"):
+        load_onpolicy(tmp_path)
+    with pytest.raises(ValueError, match="grasps_per_example"):
+        label_sampler_grasps(tiny_store, tmp_path / "x", grasps_per_example=0)
