@@ -6,7 +6,8 @@ Times :func:`cgs.sim.bench.time_grasps` on the box of :mod:`cgs.sim.scenes` and,
 ACRONYM sample is found (``--acronym``, default ``../shared/data/acronym`` beside the repository),
 on its mug (decomposition cached first, not timed). Prints the figures, the load average before
 and after (other processes on these cores slow the figures down) and grasps/s per worker, then
-one JSON line with ``grasps_per_s_primitive`` and ``grasps_per_s_mesh`` (null without the mug).
+one JSON line with ``grasps_per_s_primitive`` and ``grasps_per_s_mesh`` (null without the mug),
+their ``grasps_per_cpu_s_*`` (per CPU second of all processes) and ``steps_per_trial_*``.
 """
 
 from __future__ import annotations
@@ -55,9 +56,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         rate, summ = time_grasps(obj, g, load_sim_config(args.preset), args.workers)
         print(
             f"mesh ({d['name']}, {len(obj.parts)} hulls): {rate:.1f} grasps/s over {len(g)} "
-            f"grasps, success {summ['success_rate']:.2f}, unstable {summ['unstable']}"
+            f"grasps, success {summ['success_rate']:.2f}, unstable {summ['unstable']}; "
+            f"{summ['grasps_per_cpu_s']:.1f} grasps per CPU second, "
+            f"{summ['steps_per_trial']:.0f} steps per trial"
         )
         out["grasps_per_s_mesh"] = rate
+        out["grasps_per_cpu_s_mesh"] = summ["grasps_per_cpu_s"]
+        out["steps_per_trial_mesh"] = summ["steps_per_trial"]
         out["unstable_mesh"] = summ["unstable"]
         out["num_hulls"] = len(obj.parts)
     else:

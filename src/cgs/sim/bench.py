@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import time
 from typing import Any
 
@@ -26,10 +27,24 @@ from cgs.sim.scenes import box_object, box_side_grasps
 __all__ = ["bench_primitive", "time_grasps"]
 
 
+def cpu_seconds() -> float:
+    """CPU seconds (user + system) of this process and of its children that have ended (the
+    worker pool of :func:`evaluate_grasps` is joined before it returns)."""
+    own, kids = (
+        resource.getrusage(resource.RUSAGE_SELF),
+        resource.getrusage(resource.RUSAGE_CHILDREN),
+    )
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def time_grasps(
     obj: SimObject, grasps_obj: np.ndarray, cfg: SimConfig, workers: int = 2
 ) -> tuple[float, dict[str, Any]]:
     """(grasps per second, outcome summary) of one :func:`evaluate_grasps` call.
+
+    The summary also holds ``grasps_per_cpu_s`` (grasps per CPU second of this process and its
+    workers: less dependent than the wall-clock rate on what else runs on the cores) and
+    ``steps_per_trial`` (mean MuJoCo steps of a trial).
 
     Args:
         obj: the object.
@@ -37,10 +52,13 @@ def time_grasps(
         cfg: the protocol.
         workers: processes.
     """
-    t = time.perf_counter()
+    c, t = cpu_seconds(), time.perf_counter()
     res = evaluate_grasps(obj, grasps_obj, cfg, seed=0, workers=workers, progress=False)
-    dt = time.perf_counter() - t
-    return len(grasps_obj) / dt, res.summary()
+    dt, dc = time.perf_counter() - t, cpu_seconds() - c
+    summ = res.summary()
+    summ["grasps_per_cpu_s"] = len(grasps_obj) / dc
+    summ["steps_per_trial"] = float(res.steps.mean())
+    return len(grasps_obj) / dt, summ
 
 
 def bench_primitive(grasps: int, workers: int, preset: str) -> dict[str, Any]:
@@ -50,9 +68,13 @@ def bench_primitive(grasps: int, workers: int, preset: str) -> dict[str, Any]:
     out["loadavg_1min_before"] = os.getloadavg()[0]
     rate, summ = time_grasps(box_object(), box_side_grasps(grasps, seed=0), cfg, workers)
     print(
-        f"primitive (box): {rate:.1f} grasps/s over {grasps} grasps, success {summ['success_rate']:.2f}"
+        f"primitive (box): {rate:.1f} grasps/s over {grasps} grasps, success "
+        f"{summ['success_rate']:.2f}; {summ['grasps_per_cpu_s']:.1f} grasps per CPU second, "
+        f"{summ['steps_per_trial']:.0f} steps per trial"
     )
     out["grasps_per_s_primitive"] = rate
+    out["grasps_per_cpu_s_primitive"] = summ["grasps_per_cpu_s"]
+    out["steps_per_trial_primitive"] = summ["steps_per_trial"]
     out["unstable_primitive"] = summ["unstable"]
     return out
 
