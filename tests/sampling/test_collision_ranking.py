@@ -1,0 +1,134 @@
+"""Collision-aware ranking and evaluator-guided refinement of ``cgs.GraspSampler``."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+import cgs
+import cgs.geometry as g
+from cgs.models import GraspCVAEModule, GraspEvaluatorModule
+from cgs.sampling.base import SampleResult
+from cgs.sampling.refine import refine_grasps
+from cgs.sampling.scene import Plane, collision_aware_order, gripper_collisions
+
+SMALL = {
+    "sa_npoints": [32, 8],
+    "sa_radii": [0.02, 0.04],
+    "sa_nsamples": [16, 16],
+    "sa_mlps": [[16, 16], [16, 32], [32, 32]],
+}
+
+
+def cloud(n: int = 600, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    p = rng.normal(size=(n, 3))
+    p = 0.05 * p / np.linalg.norm(p, axis=1, keepdims=True)
+    return p, p[:, 2] > 0.02
+
+
+@pytest.fixture(scope="module")
+def sampler() -> cgs.GraspSampler:
+    torch.manual_seed(0)
+    model = GraspCVAEModule(input_mode="vcgs", in_features=1, hidden=32, attention_dim=16, **SMALL)
+    return cgs.GraspSampler(model, GraspEvaluatorModule(hidden=32, local_dim=16, **SMALL))
+
+
+def test_order_puts_every_free_grasp_first() -> None:
+    scores = np.array([0.9, 0.1, 0.5, 0.8, 0.3])
+    collides = np.array([True, False, False, True, False])
+    assert collision_aware_order(scores, collides).tolist() == [2, 4, 1, 0, 3]
+    res = SampleResult(np.tile(np.eye(4), (5, 1, 1)), scores, collides)
+    assert res.top(2).scores.tolist() == [0.5, 0.3]
+    assert SampleResult(res.grasps, scores).top(2).scores.tolist() == [0.9, 0.8]  # no flags
+
+
+def test_flags_match_the_scene_check_and_rank_free_first(sampler: cgs.GraspSampler) -> None:
+    pts, mask = cloud()
+    out = sampler.sample(pts, mask, n=60, seed=2)
+    flags = gripper_collisions(out.poses, pts, None, "panda")
+    np.testing.assert_array_equal(out.collides_points, flags.cloud)
+    np.testing.assert_array_equal(out.points_in_gripper, flags.cloud_points)
+    assert not out.collides_plane.any()
+    top = out.top(60)
+    first_hit = np.flatnonzero(top.collides)
+    if len(first_hit):  # every colliding grasp comes after every free one
+        assert not top.collides[first_hit[0] :].__invert__().any()
+    free = ~top.collides
+    assert np.all(np.diff(top.scores[free]) <= 1e-12)
+
+
+def test_a_plane_through_the_object_flags_grasps_from_below(sampler: cgs.GraspSampler) -> None:
+    pts, mask = cloud()
+    out = sampler.sample(pts, mask, n=60, seed=2, plane=[0.0, 0.0, 1.0, 0.0])
+    # The support plane z = 0 cuts the sphere: grasps reaching below it are flagged.
+    corners_z = out.poses[:, :3, 3][:, 2]
+    assert out.collides_plane.any()
+    assert (corners_z[~out.collides_plane] > -0.06).all()
+    off = cgs.GraspSampler(sampler.sampler, sampler.evaluator, collision_check=False)
+    raw = off.sample(pts, mask, n=60, seed=2, plane=[0.0, 0.0, 1.0, 0.0])
+    assert not raw.collides.any()
+    np.testing.assert_allclose(raw.poses, out.poses)  # the check ranks; it never resamples
+
+
+def test_no_free_grasp_is_said(sampler: cgs.GraspSampler) -> None:
+    pts, mask = cloud()
+    dense = np.random.default_rng(0).uniform(-0.3, 0.3, size=(40000, 3))  # points everywhere
+    out = sampler.sample(pts, mask, n=20, seed=0, obstacles=dense)
+    assert out.collides.all() and out.problem is not None
+    n = 3
+    eye = np.tile(np.eye(4), (n, 1, 1))
+    on = cgs.Grasps(eye, np.zeros(n), np.zeros((n, 3)), np.ones(n, bool), np.ones(n, bool))
+    assert on.problem is not None and "no free grasp on the target area" in on.problem
+    off = cgs.Grasps(eye, np.zeros(n), np.zeros((n, 3)), np.zeros(n, bool))
+    assert off.problem == "none of the 3 grasps is on the target area"
+    ok = cgs.Grasps(eye, np.zeros(n), np.zeros((n, 3)), np.ones(n, bool))
+    assert ok.problem is None
+
+
+def test_refinement_climbs_and_stays_on_the_area(sampler: cgs.GraspSampler) -> None:
+    pts, mask = cloud()
+    raw = sampler.sample(pts, mask, n=40, seed=5)
+    ev_pts = pts[np.random.default_rng(0).choice(len(pts), 256)]
+    out = refine_grasps(sampler.evaluator, ev_pts, raw.poses, pts[mask], steps=4, obstacles=pts)
+    assert np.all(out.scores >= out.initial_scores - 1e-6)
+    g.check_rigid(out.poses, atol=1e-5)
+    dist = np.min(
+        np.linalg.norm(g.center_points(out.poses)[:, None] - pts[mask][None], axis=-1), axis=1
+    )
+    assert (dist <= 0.02 + 1e-6).all()  # every refined center lies on the area
+    was_free = ~gripper_collisions(raw.poses, pts, None).any
+    now_hit = gripper_collisions(out.poses, pts, None).any
+    moved = out.accepted > 0
+    assert not (was_free & moved & now_hit).any()  # an accepted step never enters a collision
+    refined = sampler.sample(pts, mask, n=40, seed=5, refine=4)
+    assert refined.refined == 4 and refined.on_target.all()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"refine": -1}, "refine: expected an integer >= 0"),
+        ({"refine": 1.5}, "refine: expected an integer >= 0"),
+        ({"refine": True}, "refine: expected an integer >= 0"),
+        ({"plane": [0.0, 0.0, 0.0, 1.0]}, "normal"),
+        ({"plane": [0.0, float("nan"), 1.0, 0.0]}, "finite"),
+        ({"plane": Plane(np.array([0.0, 0.0, 2.0]), 0.0)}, "unit normal"),
+        ({"obstacles": np.zeros((5, 2))}, r"obstacles: expected \(M, 3\)"),
+    ],
+)
+def test_bad_arguments_are_named(sampler: cgs.GraspSampler, kwargs: dict, match: str) -> None:
+    pts, mask = cloud()
+    with pytest.raises(ValueError, match=match):
+        sampler.sample(pts, mask, n=5, **kwargs)
+
+
+def test_bad_settings_are_named(sampler: cgs.GraspSampler) -> None:
+    pts, mask = cloud()
+    with pytest.raises(ValueError, match="collision_margin"):
+        cgs.GraspSampler(sampler.sampler, collision_margin=-0.01)
+    with pytest.raises(ValueError, match="collision_min_points"):
+        cgs.GraspSampler(sampler.sampler, collision_min_points=0)
+    with pytest.raises(ValueError, match="refine: 3 steps need an evaluator"):
+        cgs.GraspSampler(sampler.sampler).sample(pts, mask, n=5, refine=3)
