@@ -1,38 +1,42 @@
 # python -m cgs.sample input=PATH [target=sphere target.center=[x,y,z] target.radius=0.03]
-#   [sampler=antipodal|antipodal_free|model sampler.checkpoint=PATH.ckpt] [n=100] [plane=ransac] [out=DIR]
+#   [sampler=vcgs|graspnet|graspnet_tai|antipodal|antipodal_free|model sampler.checkpoint=PATH.ckpt]
+#   [n=100] [plane=auto|none|ransac|given] [out=DIR]
 # A depth image needs intrinsics: camera.intrinsics=FILE or camera.fx=.. camera.fy=.. camera.cx=.. camera.cy=..
-# Every field is documented in cgs/sample_config.py (SampleConfig); `--cfg job` prints them.
+# Every field is documented in cgs/scene/config.py (SampleConfig); `--cfg job` prints them.
 defaults:
   - sample_schema
   - target: all
-  - sampler: antipodal
+  - sampler: vcgs           # the shipped VCGS weights, ranked by the shipped evaluator
+  - override hydra/job_logging: stdout  # no sample.log file: out= holds only the outputs
   - _self_
 
 input: ???
 object_mask: null
 gripper: panda             # the geometric samplers' gripper (a checkpoint keeps its own)
-n: 100
+n: 100                    # grasps per round
+max_rounds: 5             # while fewer than top_k are kept, sample another n (this many rounds at most)
 seed: 0
 num_points: 1024
 min_points: 64
 on_target_d: 0.02
-plane: none               # none | ransac | given (plane_coefficients=[a,b,c,d])
+plane: auto               # auto (the plane under the object, if any) | none | ransac | given (plane_coefficients=[a,b,c,d])
 plane_coefficients: null
 plane_threshold: 0.01
 plane_iterations: 500
 cloud_collisions: true
 collision_margin: 0.0
 collision_min_points: 1
-top_k: 10
+top_k: 10                 # kept grasps wanted (and drawn)
 up: null
 png: true
 glb: true
 html: true
-out: null
+out: null                 # null: runs/sample/<date_time>
 
 hydra:
+  output_subdir: null     # no .hydra/ folder, and no run folder (run.dir is where you are)
   run:
-    dir: runs/sample/${now:%Y-%m-%d_%H-%M-%S}
+    dir: .
   sweep:
     dir: runs/sample/multirun/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra:job.num}

@@ -17,7 +17,9 @@ from cgs.geometry import check_rigid, on_target
 from cgs.io import depth_to_cloud, read_depth, read_image_mask, read_intrinsics
 from cgs.io.synthetic import render_tabletop, save_view
 from cgs.sample import OUTPUTS, run
-from cgs.sampling.scene import gripper_box_corners
+from cgs.sampling.scene import collision_aware_order, gripper_box_corners
+from cgs.scene.config import SampleConfig
+from cgs.scene.writers import format_summary
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +60,8 @@ def test_depth_image_to_pose_list(camera_files: dict[str, Path], tmp_path: Path)
     poses, scores = z["poses"], z["scores"]
     assert poses.shape == (300, 4, 4)
     check_rigid(poses, "poses")
-    assert np.all(np.diff(scores) <= 0)  # best first
+    collides = z["collides_plane"] | z["collides_points"]
+    assert np.array_equal(collision_aware_order(scores, collides), np.arange(300))  # best first
     assert [g["rank"] for g in doc["grasps"]] == list(range(300))
     np.testing.assert_allclose([g["pose"] for g in doc["grasps"]], poses)
     np.testing.assert_allclose(doc["grasps"][0]["position"], poses[0, :3, 3])
@@ -140,6 +143,7 @@ def test_a_trained_checkpoint_is_a_model(
             f"sampler.checkpoint={untrained_checkpoints['vcgs']}",
             f"sampler.evaluator={untrained_checkpoints['evaluator']}",
             "n=8",
+            "max_rounds=1",
             "png=false",
             "glb=false",
             "html=false",
@@ -197,8 +201,10 @@ def test_the_command_line_from_another_folder(
     ]
     res = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr[-3000:]
-    assert "kept" in res.stdout
+    assert "kept" in res.stdout and "support plane fitted" in res.stdout
     assert sorted(p.name for p in (tmp_path / "result").iterdir()) == sorted(OUTPUTS)
+    # Hydra leaves nothing behind: no runs/ folder, no .hydra/, no sample.log.
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["depth.png", "intrinsics.json", "result"]
     bad = subprocess.run(
         [*cmd[:3], "input=missing.png", "camera.intrinsics=intrinsics.json"],
         cwd=tmp_path,
@@ -211,7 +217,7 @@ def test_the_command_line_from_another_folder(
 
 
 def test_python_use_without_hydra(tmp_path: Path) -> None:
-    from cgs.sample_config import SampleConfig, TargetConfig
+    from cgs.scene.config import SampleConfig, TargetConfig
 
     box = trimesh.creation.box([0.04, 0.06, 0.08])
     np.save(tmp_path / "box.npy", np.asarray(box.sample(1500, seed=1)) + np.array([0.0, 0.0, 0.5]))
@@ -220,6 +226,7 @@ def test_python_use_without_hydra(tmp_path: Path) -> None:
         sampler="antipodal_free",
         target=TargetConfig(kind="box", min=[-0.05, -0.05, 0.52], max=[0.05, 0.05, 0.56]),
         n=40,
+        max_rounds=1,
         png=False,
         glb=False,
         html=False,
@@ -234,8 +241,8 @@ def test_a_sampler_returning_poses_and_scores_plugs_in(tmp_path: Path) -> None:
     """Samplers that return ``poses``/``scores`` (the cgs.GraspSampler form) work unchanged."""
     from dataclasses import dataclass
 
-    from cgs.sample_config import SampleConfig
     from cgs.sampling import AntipodalSampler
+    from cgs.scene.config import SampleConfig
 
     @dataclass
     class Poses:
@@ -266,3 +273,146 @@ def test_a_sampler_returning_poses_and_scores_plugs_in(tmp_path: Path) -> None:
         np.load(tmp_path / "a" / "grasps.npz")["poses"],
         np.load(tmp_path / "b" / "grasps.npz")["poses"],
     )
+
+
+def _box_cloud(tmp_path: Path, seed: int = 3) -> Path:
+    """The surface of a 4 x 6 x 8 cm box 0.5 m in front of the origin (an object-only cloud)."""
+    box = trimesh.creation.box([0.04, 0.06, 0.08])
+    path = tmp_path / "box.npy"
+    np.save(path, np.asarray(box.sample(1500, seed=seed)) + np.array([0.0, 0.0, 0.5]))
+    return path
+
+
+@pytest.mark.usefixtures("hydra_ctx")
+def test_the_defaults_are_the_shipped_vcgs_and_plane_auto(
+    camera_files: dict[str, Path], tmp_path: Path
+) -> None:
+    cfg = compose("sample", overrides=[f"input={camera_files['depth']}"])
+    assert cfg.sampler.name == "vcgs" and cfg.sampler._target_.endswith("LearnedSampler")
+    assert (cfg.plane, cfg.n, cfg.top_k, cfg.max_rounds) == ("auto", 100, 10, 5)
+    depth = read_depth(camera_files["depth"])
+    mask = read_image_mask(camera_files["mask"], depth.shape, "object_mask")
+    rows, cols = np.nonzero(mask)
+    u, v = int(np.median(cols)), int(np.percentile(rows, 25))  # the box's upper part
+    s = _run(
+        [
+            f"input={camera_files['depth']}",
+            f"camera.intrinsics={camera_files['intrinsics']}",
+            "target=pixel",
+            f"target.pixel=[{u},{v}]",
+            "target.radius=0.03",
+            "glb=false",
+            "html=false",
+            f"out={tmp_path}",
+        ]
+    )
+    assert s["sampler"] == "vcgs" and s["plane_mode"] == "auto"
+    assert s["plane_note"].startswith("fitted") and s["plane_note"].endswith("under the object")
+    T_base_cam = np.asarray(json.loads(camera_files["pose"].read_text())["T_base_cam"])
+    up_cam = T_base_cam[:3, :3].T @ [0.0, 0.0, 1.0]
+    assert np.degrees(np.arccos(np.clip(np.dot(s["plane"][:3], up_cam), -1, 1))) < 2.0
+    assert s["kept"] >= 5 and s["sampled"] == 100 * s["rounds"]
+    z = np.load(tmp_path / "grasps.npz")
+    collides = z["collides_plane"] | z["collides_points"]
+    assert np.array_equal(collision_aware_order(z["scores"], collides), np.arange(s["sampled"]))
+    assert "support plane fitted" in format_summary(s)
+
+
+def test_plane_auto_finds_no_support_plane_in_an_object_cloud(tmp_path: Path) -> None:
+    s = run(
+        SampleConfig(
+            input=str(_box_cloud(tmp_path)),
+            sampler="antipodal",
+            n=20,
+            png=False,
+            glb=False,
+            html=False,
+            out=str(tmp_path / "out"),
+        )
+    )
+    # The box's faces are planes holding > 10 % of the points, but none reaches beyond it.
+    assert s["plane"] is None and s["plane_mode"] == "auto"
+    assert s["plane_note"].startswith("none: no support plane under the object")
+    assert "it is part of the object" in s["plane_note"]
+    assert s["object_points"] == s["input_points"] == 1500
+
+
+def test_rounds_go_on_until_top_k_are_kept_and_say_why_grasps_were_dropped(
+    tmp_path: Path,
+) -> None:
+    common = {
+        "input": str(_box_cloud(tmp_path)),
+        "sampler": "antipodal",
+        "n": 10,
+        "cloud_collisions": False,  # target=all, no plane: every grasp is kept
+        "png": False,
+        "glb": False,
+        "html": False,
+    }
+    many = run(SampleConfig(top_k=1000, max_rounds=3, out=str(tmp_path / "many"), **common))
+    assert (many["rounds"], many["sampled"]) == (3, 30)
+    d = many["dropped"]
+    assert d["off_target"] + d["plane"] + d["points"] == many["sampled"] - many["kept"]
+    text = format_summary(many)
+    assert "fewer than top_k=1000 kept after 3 rounds (max_rounds=3)" in text
+    assert f"dropped {d['off_target']} off the target" in text
+    one = run(SampleConfig(top_k=1, max_rounds=3, out=str(tmp_path / "one"), **common))
+    assert (one["rounds"], one["sampled"]) == (1, 10) and one["kept"] >= 1
+    # Round 1 is the single run's round: the same grasps, whatever comes after.
+    first = {tuple(p.round(9).ravel()) for p in np.load(tmp_path / "one" / "grasps.npz")["poses"]}
+    every = {tuple(p.round(9).ravel()) for p in np.load(tmp_path / "many" / "grasps.npz")["poses"]}
+    assert first <= every and len(every) == 30
+
+
+def test_out_with_the_users_own_files_is_refused_before_sampling(tmp_path: Path) -> None:
+    calls: list[int] = []
+
+    class Counting:
+        def __init__(self) -> None:
+            from cgs.sampling import AntipodalSampler
+
+            self.inner = AntipodalSampler()
+
+        def sample(self, points, target_mask=None, n=100, seed=0):
+            calls.append(seed)
+            return self.inner.sample(points, target_mask, n, seed)
+
+    def cfg(out: Path, **over: object) -> SampleConfig:
+        return SampleConfig(
+            input=str(_box_cloud(tmp_path)),
+            sampler=Counting(),
+            n=10,
+            max_rounds=1,
+            glb=False,
+            html=False,
+            out=str(out),
+            **over,
+        )
+
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "grasps.json").write_text('{"my": "notes"}')
+    (mine / "grasps.png").write_bytes(b"my picture")
+    with pytest.raises(
+        ValueError,
+        match=r"out .*mine: already holds \['grasps\.json', 'grasps\.png'\], which this command "
+        r"did not write; choose another out=",
+    ):
+        run(cfg(mine))
+    assert calls == []  # refused before any sampling
+    assert (mine / "grasps.png").read_bytes() == b"my picture"
+    assert sorted(p.name for p in mine.iterdir()) == ["grasps.json", "grasps.png"]
+
+    # A folder of other names is fine; a rerun into this command's own folder replaces its files.
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("keep me")
+    run(cfg(other, png=False))
+    run(cfg(other, png=False, seed=1))
+    assert sorted(p.name for p in other.iterdir()) == ["grasps.json", "grasps.npz", "notes.txt"]
+    assert json.loads((other / "grasps.json").read_text())["written_by"] == "cgs.sample"
+    # ... but not a grasps.png put there since, which that run did not write.
+    (other / "grasps.png").write_bytes(b"drawn by hand")
+    with pytest.raises(ValueError, match=r"already holds \['grasps\.png'\]"):
+        run(cfg(other))
+    assert (other / "grasps.png").read_bytes() == b"drawn by hand"

@@ -26,7 +26,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from cgs.benchmark_config import MODES, BenchmarkConfig
+from cgs.evaluation.config import MODES, BenchmarkConfig
 from cgs.schemas import register_all
 
 OUTPUTS = ("metrics.json", "per_target.csv", "benchmark.png", "executed.npz")

@@ -11,7 +11,7 @@ import importlib
 
 from hydra.core.config_store import ConfigStore
 
-LAYERS = ("cgs.sim.config", "cgs.data.config", "cgs.benchmark_config", "cgs.sample_config")
+LAYERS = ("cgs.sim.config", "cgs.data.config", "cgs.evaluation.config", "cgs.scene.config")
 """Modules whose ``register_configs(cs)`` is called, in order."""
 
 _done = False

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from cgs import GraspSampler
 from cgs.io import (
     Intrinsics,
     TargetSpec,
@@ -22,7 +23,7 @@ from cgs.io import (
     target_mask,
 )
 from cgs.sample import run
-from cgs.sample_config import CameraConfig, SampleConfig, TargetConfig
+from cgs.scene.config import CameraConfig, SampleConfig, TargetConfig
 
 Case = Callable[[Path, dict[str, Path]], object]
 
@@ -242,12 +243,12 @@ CASES: list[tuple[str, Case, str]] = [
     (
         "sampler without a class",
         lambda t, f: _sample(t, f, sampler={"name": "vcgs_large"}),
-        r"sampler: expected a conf/sampler option \(antipodal, antipodal_free, model\)",
+        r"sampler: expected a conf/sampler option \(vcgs, graspnet, graspnet_tai, antipodal, antipodal_free, model\)",
     ),
     (
         "unknown sampler name",
         lambda t, f: _sample(t, f, sampler="vcgs_large"),
-        r"sampler: expected one of \['antipodal', 'antipodal_free'\] or a checkpoint path \(\.ckpt\), got 'vcgs_large'",
+        r"sampler: expected one of \['vcgs', 'graspnet', 'graspnet_tai', 'antipodal', 'antipodal_free'\] or a checkpoint path \(\.ckpt\), got 'vcgs_large'",
     ),
     (
         "missing checkpoint",
@@ -274,7 +275,103 @@ CASES: list[tuple[str, Case, str]] = [
         ),
         r"input .*depth\.png: the intrinsics are for a 640x480 image, got a 320x240 image",
     ),
+    # --- found on the new surfaces (issue "Robust and ready", 5)
+    (
+        "depth in metres stored as uint16",
+        lambda t, f: read_depth(_metres_uint16(t, f)),
+        r"m_uint16\.png: expected depth in metres \(no camera sees under 5 cm\), got a median "
+        r"depth of 1 mm .* depth in metres stored as integers\?",
+    ),
+    (
+        "depth in metres stored as uint16, in a run with plane=ransac",
+        lambda t, f: _sample(t, f, input=str(_metres_uint16(t, f)), plane="ransac"),
+        r"m_uint16\.png: expected depth in metres .* depth in metres stored as integers\?",
+    ),
+    (
+        "depth all within a few mm",
+        lambda t, f: read_depth(_save(t, "sheet.npy", np.full((20, 20), 0.6))),
+        r"sheet\.npy: expected the depths of a scene, got 400 valid pixels all within 0 mm",
+    ),
+    (
+        "intrinsics of a 640x480 image without a size, on a 320x240 image",
+        lambda t, f: _sample(
+            t, f, camera=CameraConfig(intrinsics=str(_intr(t, fx=615, fy=615, cx=320, cy=240)))
+        ),
+        r"input .*depth\.png: the intrinsics do not match the image: principal point \(cx, cy\) "
+        r"= \(320, 240\) lies outside the 320x240 image \(intrinsics of another resolution\?\)",
+    ),
+    (
+        "intrinsics stating only a width of another size",
+        lambda t, f: _sample(
+            t,
+            f,
+            camera=CameraConfig(
+                intrinsics=str(_intr(t, fx=320, fy=320, cx=160, cy=120, width=640))
+            ),
+        ),
+        r"input .*depth\.png: the intrinsics are for a 640x\? image, got a 320x240 image",
+    ),
+    (
+        "shipped vcgs with another gripper",
+        lambda t, f: _sample(t, f, sampler="vcgs", gripper="robotiq_2f85"),
+        r"gripper: the checkpoint was trained for 'panda' \(sampler vcgs\), got "
+        r"gripper='robotiq_2f85'",
+    ),
+    (
+        "negative seed",
+        lambda t, f: _sample(t, f, seed=-1),
+        r"seed: expected an integer >= 0, got -1",
+    ),
+    (
+        "out is an existing file",
+        lambda t, f: _sample(t, f, out=str(_write(t, "taken.txt", "mine"))),
+        r"out .*taken\.txt: expected a folder for the outputs, got a file",
+    ),
+    (
+        "text file as a checkpoint through sampler=model",
+        lambda t, f: _sample(
+            t,
+            f,
+            sampler={
+                "_target_": "cgs.sampling.ModelSampler",
+                "checkpoint": str(_write(t, "notes.ckpt", "a\nb\nc\n")),
+            },
+        ),
+        r"checkpoint .*notes\.ckpt: expected a cgs model checkpoint \(a PyTorch file\), got 6 "
+        r"bytes that torch\.load cannot read \(IndexError",
+    ),
+    (
+        "text file as a checkpoint through GraspSampler.from_checkpoint",
+        lambda t, f: GraspSampler.from_checkpoint(_write(t, "words.ckpt", "hello world\n")),
+        r"checkpoint .*words\.ckpt: expected a cgs model checkpoint \(a PyTorch file\)",
+    ),
+    (
+        "a 35 m cloud in metres",
+        lambda t, f: read_cloud(
+            _save(t, "room.npy", np.random.default_rng(0).uniform(-10, 10, (300, 3)))
+        ),
+        r"room\.npy: expected a camera's scene under 10 m across, got a cloud 3\d\.\d m across "
+        r"\(metres, by its size: a room or a lidar sweep\?\); crop it",
+    ),
+    (
+        "plane coefficients with a zero normal (no numpy reprs)",
+        lambda t, f: _sample(t, f, plane="given", plane_coefficients=[0, 0, 0, 1]),
+        r"plane_coefficients: expected 4 finite numbers \[a, b, c, d\] with a non-zero normal "
+        r"\(a, b, c\), got \[0\.0, 0\.0, 0\.0, 1\.0\]$",
+    ),
+    (
+        "NaN principal point given as numpy (no numpy reprs)",
+        lambda t, f: Intrinsics(600.0, 600.0, np.float64("nan"), 120.0),
+        r"intrinsics cx: expected a finite number, got nan$",
+    ),
 ]
+
+
+def _metres_uint16(tmp: Path, files: dict[str, Path]) -> Path:
+    """The box view's depth in metres, stored as a 16-bit PNG: every pixel 0 or 1."""
+    metres = np.round(read_depth(files["depth"])).astype(np.uint16)
+    assert set(np.unique(metres)) == {0, 1}
+    return _depth_png(tmp, metres, "m_uint16.png")
 
 
 def _save(tmp: Path, name: str, arr: np.ndarray) -> Path:

@@ -59,7 +59,7 @@ from cgs.geometry import (
     random_quaternions,
     rt_to_matrix,
 )
-from cgs.run_config import BenchmarkConfig
+from cgs.evaluation.config import BenchmarkConfig
 from cgs.sampling.antipodal import AntipodalSampler
 from cgs.sampling.base import SampleResult
 

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
-from cgs.benchmark_config import BenchmarkConfig
+from cgs.evaluation.config import BenchmarkConfig
 from cgs.evaluation.metrics import (
     SHARE_BINS,
     match_grasps,

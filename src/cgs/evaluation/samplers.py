@@ -102,6 +102,11 @@ class LearnedSampler:
             )
         return self
 
+    @property
+    def gripper(self) -> str:
+        """The gripper the weights were trained for (loads them)."""
+        return str(self.load()._sampler.gripper)
+
     def sample(
         self, points: np.ndarray, target_mask: np.ndarray, num: int, seed: int = 0
     ) -> SampleResult:

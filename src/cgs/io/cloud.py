@@ -24,6 +24,10 @@ MAX_SCENE_EXTENT_M = 10.0
 """Largest bounding-box diagonal of a whole camera scene (table, objects, background), metres;
 the object cloud cut out of it must stay under :data:`cgs.geometry.MAX_OBJECT_EXTENT_M`."""
 
+MM_EXTENT_M = 100.0
+"""A cloud more than this across is millimetres (a 10 cm to 10 m scene); one between
+:data:`MAX_SCENE_EXTENT_M` and this is a too large scene in metres."""
+
 NPZ_KEYS = ("points", "xyz", "cloud", "pc")
 """Array names looked for in an .npz file, in order (a file with one array needs none)."""
 
@@ -73,7 +77,23 @@ def read_cloud(
         ) from err
     if organised:
         pts = pts[np.isfinite(pts).all(axis=1)]
+    _check_scene_size(pts, name, max_extent)
     return check_cloud(pts, name, min_points=min_points, max_extent=max_extent)
+
+
+def _check_scene_size(pts: np.ndarray, name: str, max_extent: float) -> None:
+    """A cloud too large for a camera's scene but not for metres (a room, a lidar sweep) is
+    told to be cropped; a much larger one is millimetres (:func:`check_cloud` says so)."""
+    finite = pts[np.isfinite(pts).all(axis=1)] if len(pts) else pts
+    if len(finite) < 2:
+        return
+    extent = float(np.linalg.norm(finite.max(axis=0) - finite.min(axis=0)))
+    if max_extent < extent <= MM_EXTENT_M:
+        raise ValueError(
+            f"{name}: expected a camera's scene under {max_extent:g} m across, got a cloud "
+            f"{extent:.3g} m across (metres, by its size: a room or a lidar sweep?); crop it to "
+            f"the workspace around the object (if it is in millimetres, scale it by 0.001)"
+        )
 
 
 def _read_ply(p: Path) -> np.ndarray:

@@ -35,6 +35,17 @@ DEPTH_SUFFIXES = (".png", ".exr", ".npy")
 MAX_DEPTH_M = 20.0
 """Deepest depth accepted, metres: deeper values are most likely millimetres."""
 
+MIN_DEPTH_M = 0.05
+"""Shallowest median depth accepted, metres: no depth camera sees under 5 cm from its lens;
+shallower values are most likely metres stored as integers (every pixel 0 or 1 "mm")."""
+
+MIN_DEPTH_SPAN_M = 0.003
+"""Smallest depth range of the valid pixels accepted, metres (when there are at least
+:data:`MIN_SPAN_PIXELS`): no camera scene lies within 3 mm of one depth."""
+
+MIN_SPAN_PIXELS = 100
+"""Valid pixels from which :data:`MIN_DEPTH_SPAN_M` is checked."""
+
 
 @dataclass(frozen=True)
 class Intrinsics:
@@ -60,11 +71,13 @@ class Intrinsics:
         for k in ("fx", "fy"):
             v = getattr(self, k)
             if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"intrinsics {k}: expected a focal length > 0 pixels, got {v}")
+                raise ValueError(
+                    f"intrinsics {k}: expected a focal length > 0 pixels, got {float(v):g}"
+                )
         for k in ("cx", "cy"):
             if not math.isfinite(getattr(self, k)):
                 raise ValueError(
-                    f"intrinsics {k}: expected a finite number, got {getattr(self, k)}"
+                    f"intrinsics {k}: expected a finite number, got {float(getattr(self, k)):g}"
                 )
         for k in ("width", "height"):
             v = getattr(self, k)
@@ -82,14 +95,18 @@ class Intrinsics:
         if (self.width is not None and self.width != w) or (
             self.height is not None and self.height != h
         ):
+            size = f"{self.width or '?'}x{self.height or '?'}"
             raise ValueError(
-                f"{name}: the intrinsics are for a {self.width}x{self.height} image, got a "
-                f"{w}x{h} image (width x height)"
+                f"{name}: the intrinsics are for a {size} image, got a {w}x{h} image "
+                "(width x height)"
             )
-        if not (0 <= self.cx <= w and 0 <= self.cy <= h):
+        # Pixel centres are at integers: the image spans [-0.5, w - 0.5] x [-0.5, h - 0.5].
+        # Intrinsics of a twice larger image put the principal point on the far corner.
+        if not (-0.5 < self.cx < w - 0.5 and -0.5 < self.cy < h - 0.5):
             raise ValueError(
                 f"{name}: the intrinsics do not match the image: principal point "
-                f"(cx, cy) = ({self.cx:g}, {self.cy:g}) lies outside the {w}x{h} image"
+                f"(cx, cy) = ({self.cx:g}, {self.cy:g}) lies outside the {w}x{h} image "
+                "(intrinsics of another resolution?)"
             )
 
     @property
@@ -176,8 +193,9 @@ def read_depth(path: str | Path, depth_scale: float | None = None) -> np.ndarray
 
     Raises:
         ValueError: missing, empty or unreadable file, an 8-bit or colour PNG, a depth that is
-            not 2-d, no valid pixel, or depths far beyond a camera's range (millimetres read as
-            metres).
+            not 2-d, no valid pixel, or depths no camera gives: far beyond a camera's range
+            (millimetres read as metres), under :data:`MIN_DEPTH_M` from the lens or all within
+            :data:`MIN_DEPTH_SPAN_M` of one depth (metres stored as integers, read as mm).
     """
     p = Path(path)
     name = f"depth image {p}"
@@ -224,6 +242,21 @@ def read_depth(path: str | Path, depth_scale: float | None = None) -> np.ndarray
         raise ValueError(
             f"{name}: expected depth in metres (at most {MAX_DEPTH_M:g} m), got a median depth of "
             f"{far:.4g} m: millimetres? Set depth_scale=0.001"
+        )
+    hint = (
+        "depth in metres stored as integers? Save millimetres in a 16-bit PNG or float metres "
+        "in a .npy / .exr, or set camera.depth_scale to the metres per stored unit"
+    )
+    if far < MIN_DEPTH_M:
+        raise ValueError(
+            f"{name}: expected depth in metres (no camera sees under {100 * MIN_DEPTH_M:g} cm), "
+            f"got a median depth of {1000 * far:.3g} mm with {scale:g} m per stored unit: {hint}"
+        )
+    span = float(depth[valid].max() - depth[valid].min())
+    if int(valid.sum()) >= MIN_SPAN_PIXELS and span < MIN_DEPTH_SPAN_M:
+        raise ValueError(
+            f"{name}: expected the depths of a scene, got {int(valid.sum())} valid pixels all "
+            f"within {1000 * span:.3g} mm of each other (a flat sheet no camera gives): {hint}"
         )
     return np.where(valid, depth, 0.0)
 

@@ -90,7 +90,17 @@ def read_checkpoint(path: str | Path, expected: Iterable[str] | None = None) -> 
             ) from None
         # Written before hyperparameters were plain types (OmegaConf lists inside).
         ckpt = torch.load(p, map_location="cpu", weights_only=False)
-    except (RuntimeError, EOFError, zipfile.BadZipFile, OSError, ValueError) as err:
+    # A text file reaches the legacy unpickler, which fails with whatever its bytes trip.
+    except (
+        RuntimeError,
+        EOFError,
+        zipfile.BadZipFile,
+        OSError,
+        ValueError,
+        IndexError,
+        KeyError,
+        TypeError,
+    ) as err:
         raise CheckpointError(
             f"checkpoint {p}: expected a cgs model checkpoint (a PyTorch file), got "
             f"{p.stat().st_size} bytes that torch.load cannot read ({type(err).__name__}: "

@@ -1,6 +1,6 @@
 """Typed schema of ``python -m cgs.sample`` (``conf/sample.yaml``, ``conf/target/*.yaml``).
 
-Registered in Hydra's ConfigStore by :func:`register_configs` (called from
+The scene layer's config, beside the code it configures (:mod:`cgs.scene`). Registered in Hydra's ConfigStore by :func:`register_configs` (called from
 :func:`cgs.schemas.register_all`), so every value on the command line is type-checked, and
 checked again here in ``__post_init__``. What needs the input (a target that selects nothing,
 intrinsics that do not fit the image) is checked when the input is read.
@@ -19,7 +19,9 @@ from cgs.io.target import TARGET_KINDS, TargetSpec
 
 __all__ = ["CameraConfig", "SampleConfig", "TargetConfig", "register_configs"]
 
-PLANE_MODES = ("none", "ransac", "given")
+PLANE_MODES = ("auto", "none", "ransac", "given")
+"""``plane=``: ``auto`` fits the support plane when a dominant plane lies under the selected
+object (else none); ``none``; ``ransac`` always fits one; ``given`` takes ``plane_coefficients``."""
 
 
 @dataclass
@@ -124,21 +126,28 @@ class SampleConfig:
             input, minus the support plane's points when there is a plane.
         camera: intrinsics and pose of a depth input.
         target: the target area (config group ``target``).
-        sampler: the sampler (config group ``sampler``, shared with the benchmark):
-            ``antipodal`` (geometric baseline, contacts on the target), ``antipodal_free``
-            (contacts anywhere on the object), or ``model`` with ``sampler.checkpoint=PATH``
-            (a trained CVAE) and optionally ``sampler.evaluator=PATH``. (``model=`` cannot be
-            the option's name: ``model`` is the training config group.)
+        sampler: the sampler (config group ``sampler``, shared with the benchmark): ``vcgs``
+            (default: the shipped VCGS weights ranked by the shipped evaluator), ``graspnet``,
+            ``graspnet_tai``, ``antipodal`` (geometric baseline, contacts on the target),
+            ``antipodal_free`` (contacts anywhere on the object), or ``model`` with
+            ``sampler.checkpoint=PATH`` (a trained CVAE) and optionally
+            ``sampler.evaluator=PATH``. (``model=`` cannot be the option's name: ``model`` is
+            the training config group.) Every sampler's grasps are ranked free first, then by
+            score (:func:`cgs.sampling.scene.collision_aware_order`).
         gripper: a registered gripper name or a gripper YAML path; the geometric samplers use
-            it, a checkpoint keeps the gripper it was trained for.
-        n: grasps to sample.
-        seed: seed of the sampler and of the point subsampling.
+            it; a learned sampler must be given the gripper it was trained for.
+        n: grasps sampled per round.
+        max_rounds: rounds of ``n`` grasps at most: while fewer than ``top_k`` grasps are kept,
+            another ``n`` are sampled (with another seed), up to ``max_rounds * n`` in all.
+        seed: seed of the sampler and of the point subsampling (an integer >= 0).
         num_points: the object cloud is subsampled (farthest points) to this many for the sampler.
         min_points: fewest object points accepted.
         on_target_d: a grasp is on target when its center point is within this of a target
             point, metres (paper: 0.02).
-        plane: ``none``, ``ransac`` (fit the support plane to the cloud) or ``given``
-            (``plane_coefficients``).
+        plane: ``auto`` (default: fit the support plane when a dominant plane lies under the
+            selected object, touching it and reaching beyond it, else none; the summary says
+            which), ``none``, ``ransac`` (always fit the support plane to the cloud) or
+            ``given`` (``plane_coefficients``).
         plane_coefficients: [a, b, c, d] of ``a x + b y + c z + d = 0``, input frame, the normal
             pointing to the objects' side.
         plane_threshold: points within this of the plane belong to it, metres.
@@ -146,7 +155,8 @@ class SampleConfig:
         cloud_collisions: flag grasps whose open gripper boxes enclose observed points.
         collision_margin: clearance of the gripper boxes, metres.
         collision_min_points: observed points inside the boxes that make a collision.
-        top_k: grasps drawn in the pictures (the best kept ones).
+        top_k: kept grasps wanted (sampling goes on in rounds until this many are kept, see
+            ``max_rounds``); the best ``top_k`` kept ones are drawn in the pictures.
         up: the scene's up direction in the input frame for the PNG; null: the plane's normal
             when there is a plane, else -y (an OpenCV camera frame).
         png: write ``grasps.png``.
@@ -162,11 +172,12 @@ class SampleConfig:
     sampler: Any = MISSING
     gripper: str = "panda"
     n: int = 100
+    max_rounds: int = 5
     seed: int = 0
     num_points: int = 1024
     min_points: int = 64
     on_target_d: float = 0.02
-    plane: str = "none"
+    plane: str = "auto"
     plane_coefficients: list[float] | None = None
     plane_threshold: float = 0.01
     plane_iterations: int = 500
@@ -181,9 +192,18 @@ class SampleConfig:
     out: str | None = None
 
     def __post_init__(self) -> None:
-        for k in ("n", "num_points", "min_points", "plane_iterations", "collision_min_points"):
+        for k in (
+            "n",
+            "max_rounds",
+            "num_points",
+            "min_points",
+            "plane_iterations",
+            "collision_min_points",
+        ):
             if getattr(self, k) < 1:
                 raise ValueError(f"{k}: expected >= 1, got {getattr(self, k)}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed: expected an integer >= 0, got {self.seed!r}")
         if self.top_k < 0:
             raise ValueError(f"top_k: expected >= 0, got {self.top_k}")
         for k in ("on_target_d", "collision_margin"):
@@ -198,6 +218,13 @@ class SampleConfig:
                 "plane, plane_coefficients: plane=given needs plane_coefficients=[a,b,c,d] and "
                 f"only it does, got plane={self.plane} plane_coefficients={self.plane_coefficients}"
             )
+        if self.plane_coefficients is not None:
+            c = [float(x) for x in self.plane_coefficients]
+            if len(c) != 4 or not all(math.isfinite(x) for x in c) or not any(c[:3]):
+                raise ValueError(
+                    "plane_coefficients: expected 4 finite numbers [a, b, c, d] with a non-zero "
+                    f"normal (a, b, c), got {c}"
+                )
         if self.up is not None and (len(self.up) != 3 or not any(self.up)):
             raise ValueError(f"up: expected a non-zero direction [x, y, z], got {self.up}")
 

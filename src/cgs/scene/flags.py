@@ -1,0 +1,116 @@
+"""Grasps sampled on the object cloud in rounds, flagged against the scene, ranked.
+
+Each grasp is on target when its center point lies within ``on_target_d`` of a target point
+of the input (all of them, not only the sampler's subsample), and collides when its open
+gripper reaches below the support plane or encloses observed points (the scene minus the
+plane's inliers). A grasp is *kept* when it is on target and free. Grasps are ranked free
+first, then by score (:func:`cgs.sampling.scene.collision_aware_order`, through
+:meth:`cgs.Grasps.top`), whatever the sampler. While fewer than ``top_k`` are kept, another
+round of ``n`` is sampled with another seed, ``max_rounds`` rounds at most.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from cgs.evaluation.samplers import as_result
+from cgs.geometry import center_points, get_gripper, on_target
+from cgs.sampling.api import Grasps
+from cgs.sampling.scene import gripper_collisions
+from cgs.scene.config import SampleConfig
+from cgs.scene.select import Prepared
+
+__all__ = ["Sampled", "concat", "flag_grasps", "round_seed", "sample_rounds"]
+
+
+@dataclass
+class Sampled:
+    """Every grasp of every round, ranked best first.
+
+    Attributes:
+        grasps: the ranked grasps with their flags, the input's frame.
+        rounds: rounds of ``n`` sampled.
+    """
+
+    grasps: Grasps
+    rounds: int
+
+    @property
+    def kept(self) -> np.ndarray:
+        """(G,) bool, on target and colliding with nothing."""
+        return self.grasps.on_target & ~self.grasps.collides
+
+    def dropped(self) -> dict[str, int]:
+        """Why grasps were not kept, each counted once: off the target; on it but reaching
+        below the plane; on it, above the plane, but enclosing observed points."""
+        g = self.grasps
+        on = g.on_target
+        assert g.collides_plane is not None and g.collides_points is not None
+        return {
+            "off_target": int((~on).sum()),
+            "plane": int((on & g.collides_plane).sum()),
+            "points": int((on & ~g.collides_plane & g.collides_points).sum()),
+        }
+
+
+def flag_grasps(cfg: SampleConfig, prep: Prepared, poses: np.ndarray, scores: np.ndarray) -> Grasps:
+    """On-target and collision flags of each grasp (sampling order)."""
+    gripper = get_gripper(cfg.gripper)
+    scene = prep.scene
+    on = np.asarray(on_target(poses, scene.points[prep.target_mask], cfg.on_target_d, gripper))
+    flags = gripper_collisions(
+        poses,
+        prep.obstacles if cfg.cloud_collisions else np.zeros((0, 3)),
+        prep.plane,
+        gripper,
+        cfg.collision_margin,
+        cfg.collision_min_points,
+    )
+    centers = np.asarray(center_points(poses, gripper), np.float64).reshape(-1, 3)
+    return Grasps(
+        poses, scores, centers, on.astype(bool), flags.cloud, flags.plane, flags.cloud_points
+    )
+
+
+def concat(parts: list[Grasps]) -> Grasps:
+    """The grasps of several rounds as one, in order."""
+    fields = (
+        "poses",
+        "scores",
+        "centers",
+        "on_target",
+        "collides_points",
+        "collides_plane",
+        "points_in_gripper",
+    )
+    return Grasps(*(np.concatenate([getattr(p, f) for p in parts]) for f in fields))
+
+
+def round_seed(seed: int, r: int) -> int:
+    """The sampler's seed in round ``r``: ``seed`` itself first, then one drawn from both."""
+    if r == 0:
+        return int(seed)
+    return int(np.random.SeedSequence([seed, r]).generate_state(1)[0] >> 1)
+
+
+def sample_rounds(cfg: SampleConfig, prep: Prepared, sampler: Any) -> Sampled:
+    """Sample rounds of ``cfg.n`` grasps until ``cfg.top_k`` are kept (``cfg.max_rounds`` at
+    most), flag them and rank them."""
+    parts: list[Grasps] = []
+    kept = 0
+    for r in range(cfg.max_rounds):
+        res = as_result(
+            sampler.sample(prep.points, prep.points_target, cfg.n, seed=round_seed(cfg.seed, r))
+        )
+        g = flag_grasps(
+            cfg, prep, np.asarray(res.grasps, np.float64), np.asarray(res.scores, np.float64)
+        )
+        parts.append(g)
+        kept += int((g.on_target & ~g.collides).sum())
+        if kept >= cfg.top_k:
+            break
+    grasps = concat(parts)
+    return Sampled(grasps.top(len(grasps)), len(parts))
