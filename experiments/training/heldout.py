@@ -7,7 +7,11 @@
   cloud; the share whose center lies within 2 cm of the area (on target) and within 2 cm of
   the cloud (on the object); mean over areas;
 - evaluator: AUROC, average precision and accuracy against the shake test's labels of the
-  test objects' grasps (every grasp of every test object, scored on ``--views`` views each).
+  test objects' grasps (every grasp of every test object, scored on ``--views`` views each);
+- with ``--onpolicy DIR`` (``python -m cgs.data.onpolicy``), the same figures on the
+  samplers' own grasps of the test objects, each scored on the view it was sampled on: the
+  distribution the evaluator ranks in the benchmark (per sampler and pooled).
+  ``--evaluator-ckpt`` scores with another evaluator checkpoint than the shipped one.
 
 Writes ``heldout.json`` beside this script and prints a table.
 """
@@ -44,6 +48,8 @@ def main() -> None:
     ap.add_argument("--views", type=int, default=4)
     ap.add_argument("--samplers", nargs="*", default=["vcgs", "graspnet", "graspnet_tai"])
     ap.add_argument("--evaluator", action=argparse.BooleanOptionalAction, default=True)
+    ap.add_argument("--evaluator-ckpt", default=None, help="default: the shipped evaluator")
+    ap.add_argument("--onpolicy", default=None, help="on-policy grasps of --store (a folder)")
     ap.add_argument("--out", default=str(Path(__file__).with_name("heldout.json")))
     args = ap.parse_args()
     torch.set_num_threads(2)
@@ -88,7 +94,8 @@ def main() -> None:
         Path(args.out).write_text(json.dumps(res, indent=1))
         print(json.dumps(res))
         return
-    ev = load_model(pretrained_path("evaluator"), expected=["evaluator"])
+    ev = load_model(args.evaluator_ckpt or pretrained_path("evaluator"), expected=["evaluator"])
+    res["evaluator_checkpoint"] = str(args.evaluator_ckpt or "shipped")
     logits, labels = [], []
     views_seen: dict[int, set[int]] = {}
     for i in order:
@@ -112,8 +119,44 @@ def main() -> None:
         "positive_share": float(torch.cat(labels).mean()),
     }
     print(f"evaluator     AUROC {m['auroc']:.3f}   AP {m['ap']:.3f}   acc {m['acc']:.3f}")
+    if args.onpolicy:
+        res["evaluator_on_sampler_grasps"] = onpolicy_metrics(store, ev, args.onpolicy)
+        for name, mm in res["evaluator_on_sampler_grasps"].items():
+            print(
+                f"  on {name:<11} grasps: AUROC {mm['auroc']:.3f}   AP {mm['ap']:.3f}   "
+                f"held {mm['positive_share']:.1%} of {mm['grasps_scored']}"
+            )
     Path(args.out).write_text(json.dumps(res, indent=1))
     print(json.dumps(res))
+
+
+def onpolicy_metrics(store, ev, path: str) -> dict:
+    """AUROC / AP / accuracy of ``ev`` on the samplers' own grasps of ``store``'s objects."""
+    from cgs.data.onpolicy import load_onpolicy
+    from cgs.data.store import CongStore
+    from cgs.models.evaluator_module import binary_metrics
+
+    grasps = load_onpolicy(path)
+    a = grasps.arrays
+    everything = CongStore(store.path)  # examples are indexed in split "all"
+    keep = np.isin(a["object"], store.objects)
+    logits = np.zeros(len(a["object"]))
+    for e in np.unique(a["example"][keep]):
+        idx = np.flatnonzero(keep & (a["example"] == e))
+        ex = everything[int(e)]
+        centre = ex["points"].mean(0)
+        g = (ex["T_cam_obj"] @ a["pose"][idx]).astype(np.float32)
+        g[:, :3, 3] -= centre
+        pts = torch.from_numpy((ex["points"] - centre).astype(np.float32))
+        p = ev.score(pts, torch.from_numpy(g)).double().clamp(1e-7, 1 - 1e-7)
+        logits[idx] = torch.logit(p).numpy()
+    out = {}
+    for k, name in [(None, "all"), *enumerate(grasps.samplers)]:
+        sel = keep if k is None else keep & (a["sampler"] == k)
+        lab = torch.from_numpy(a["success"][sel].astype(np.float32))
+        m = binary_metrics(torch.from_numpy(logits[sel]), lab)
+        out[name] = m | {"grasps_scored": int(sel.sum()), "positive_share": float(lab.mean())}
+    return out
 
 
 if __name__ == "__main__":
