@@ -33,6 +33,8 @@ class BenchmarkConfig:
         num_areas: at most this many target areas, spread evenly in store order (object, view, FPS
             order); the default set is sized so that all of its areas are used.
         top_k: Table II: grasps executed per target, the sampler's best by score (paper: 10).
+        random_k: Table II: also execute this many kept grasps drawn at random (no ranking),
+            so that the sampler's own success is reported beside the ranked top-k (0: off).
         on_target_d: a grasp is on the target if its center point is within this many metres of
             a target point (paper: 0.02).
         match_d: coverage / precision: a sampled grasp matches a ground-truth positive when
@@ -49,6 +51,7 @@ class BenchmarkConfig:
     split: str = "test"
     num_areas: int = 100000
     top_k: int = 10
+    random_k: int = 10
     on_target_d: float = 0.02
     match_d: float = 0.02
     match_deg: float = 30.0
@@ -67,6 +70,8 @@ class BenchmarkConfig:
         for name in ("num_areas", "top_k", "workers", "round_size", "max_sampled", "bootstrap"):
             if getattr(self, name) < 1:
                 raise ValueError(f"benchmark.{name}: expected >= 1, got {getattr(self, name)}")
+        if self.random_k < 0:
+            raise ValueError(f"benchmark.random_k: expected >= 0, got {self.random_k}")
         if self.max_sampled < self.round_size:
             raise ValueError(
                 f"benchmark.max_sampled: expected >= round_size = {self.round_size}, got "

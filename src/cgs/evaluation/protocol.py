@@ -33,6 +33,8 @@ from cgs.evaluation.samplers import as_result
 from cgs.evaluation.targets import Target, load_target
 from cgs.geometry import on_target
 from cgs.sampling.base import SampleResult
+from cgs.sampling.scene import collision_aware_order
+from cgs.sim.episode import Outcome
 
 __all__ = ["run_protocol", "summarize"]
 
@@ -76,20 +78,31 @@ def _match(row: dict[str, Any], considered: np.ndarray, t: Target, bench: Benchm
 def _table2_target(
     sampler: Any, t: Target, budget: int, seed: int, mode: str, bench: BenchmarkConfig
 ) -> tuple[dict[str, Any], np.ndarray]:
+    """Sample, keep, rank; returns the row and the grasps to execute: the ``top_k`` ranked ones
+    followed by ``random_k`` kept ones drawn at random (``row["_n_top"]`` tells them apart)."""
     res, seconds = _sample(sampler, t, budget, seed)
     on = np.asarray(on_target(res.grasps, t.points[t.mask], d=bench.on_target_d), bool)
     pool = res.select(on) if mode == "constrained" else res
     chosen = pool.top(bench.top_k)
+    rng = np.random.default_rng(seed)
+    n_rand = min(bench.random_k, len(pool.grasps))
+    rand = pool.grasps[rng.choice(len(pool.grasps), n_rand, replace=False)]
+    assert pool.collides is not None and chosen.collides is not None
     row = _row(t, mode)
     row.update(
         sampled=len(res.grasps),
         kept=int(on.sum()),
+        kept_free=int((~pool.collides).sum()),
         executed=len(chosen.grasps),
+        executed_flagged=int(chosen.collides.sum()),
         successes=0,
+        executed_random=n_rand,
+        successes_random=0,
         seconds=seconds,
     )
+    row["_n_top"] = len(chosen.grasps)
     _match(row, pool.grasps, t, bench)
-    return row, chosen.grasps
+    return row, np.concatenate([chosen.grasps, rand])
 
 
 def _table3_target(
@@ -104,7 +117,8 @@ def _table3_target(
         idx = np.arange(a, min(a + bench.round_size, len(res.grasps)))
         ok = idx[on[idx]]
         if len(ok):
-            picks.append(int(ok[np.argmax(res.scores[ok])]))
+            assert res.collides is not None
+            picks.append(int(ok[collision_aware_order(res.scores[ok], res.collides[ok])[0]]))
             ends.append(int(idx[-1] + 1))
     row = _row(t, mode)
     row.update(sampled=len(res.grasps), kept=int(on.sum()), executed=0, successes=0)
@@ -184,6 +198,7 @@ def run_protocol(
             bar.update(1)
         flat = np.concatenate(executed) if executed else np.zeros((0, 4, 4))
         success = np.zeros(len(flat), bool)
+        outcome = np.zeros(len(flat), np.int8)
         if len(flat):
             result = evaluate_grasps(
                 store.sim_object(obj),
@@ -194,15 +209,21 @@ def run_protocol(
                 progress=False,
             )
             success = np.asarray(result.success, bool)
+            outcome = np.asarray(result.outcome, np.int8)
         offset = 0
         for k, (row, g) in enumerate(zip(obj_rows, executed, strict=True)):
             s = success[offset : offset + len(g)]
+            o = outcome[offset : offset + len(g)]
             offset += len(g)
             if bench.protocol == "table2":
-                row["successes"] = int(s.sum())
+                n_top = row.pop("_n_top")
+                row["successes"] = int(s[:n_top].sum())
+                row["successes_random"] = int(s[n_top:].sum())
+                for out in Outcome:
+                    row[f"outcome_{out.name.lower()}"] = int((o[:n_top] == out).sum())
                 # What was executed, object frame (the benchmark writes it to executed.npz).
-                row[EXECUTED_POSES] = np.asarray(g, np.float64).reshape(-1, 16).tolist()
-                row[EXECUTED_SUCCESS] = [bool(x) for x in s]
+                row[EXECUTED_POSES] = np.asarray(g[:n_top], np.float64).reshape(-1, 16).tolist()
+                row[EXECUTED_SUCCESS] = [bool(x) for x in s[:n_top]]
             else:
                 t = row.pop("_target")
                 _finish_table3(row, s, ends[k])
@@ -212,6 +233,16 @@ def run_protocol(
         rows.extend(obj_rows)
     bar.close()
     return rows
+
+
+def _outcomes(rows: Rows) -> dict[str, Any]:
+    """What became of the executed (top-k) grasps: counts and shares of each outcome."""
+    n = sum(r["executed"] for r in rows)
+    out: dict[str, Any] = {}
+    for o in Outcome:
+        c = int(sum(r.get(f"outcome_{o.name.lower()}", 0) for r in rows))
+        out[o.name.lower()] = {"count": c, "share": c / n if n else float("nan")}
+    return out
 
 
 def _bins(rows: Rows, bench: BenchmarkConfig) -> list[dict[str, Any]]:
@@ -248,6 +279,12 @@ def summarize(rows: Rows, bench: BenchmarkConfig) -> dict[str, Any]:
     }
     if bench.protocol == "table2":
         m["success_rate"] = ratio_with_interval(rows, "successes", "executed", b)
+        m["outcomes"] = _outcomes(rows)
+        if sum(r.get("executed_random", 0) for r in rows):
+            m["random_success_rate"] = ratio_with_interval(
+                rows, "successes_random", "executed_random", b, seed=4
+            )
+        m["executed_flagged"] = int(sum(r.get("executed_flagged", 0) for r in rows))
     else:
         k = int(sum(r["successes"] for r in rows))
         m["success_rate"] = {
