@@ -13,8 +13,8 @@ defaults:
 input: ???
 object_mask: null
 gripper: panda             # the geometric samplers' gripper (a checkpoint keeps its own)
-n: 100                    # grasps per round
-max_rounds: 5             # while fewer than top_k are kept, sample another n (this many rounds at most)
+n: 100                    # grasps in the first round
+max_rounds: 5             # while fewer than top_k are kept, sample a round twice as large (n, 2n, 4n, ...), this many at most
 seed: 0
 num_points: 1024
 min_points: 64

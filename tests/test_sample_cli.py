@@ -311,7 +311,7 @@ def test_the_defaults_are_the_shipped_vcgs_and_plane_auto(
     T_base_cam = np.asarray(json.loads(camera_files["pose"].read_text())["T_base_cam"])
     up_cam = T_base_cam[:3, :3].T @ [0.0, 0.0, 1.0]
     assert np.degrees(np.arccos(np.clip(np.dot(s["plane"][:3], up_cam), -1, 1))) < 2.0
-    assert s["kept"] >= 5 and s["sampled"] == 100 * s["rounds"]
+    assert s["kept"] >= 5 and s["sampled"] == 100 * (2 ** s["rounds"] - 1)
     z = np.load(tmp_path / "grasps.npz")
     collides = z["collides_plane"] | z["collides_points"]
     assert np.array_equal(collision_aware_order(z["scores"], collides), np.arange(s["sampled"]))
@@ -350,18 +350,19 @@ def test_rounds_go_on_until_top_k_are_kept_and_say_why_grasps_were_dropped(
         "html": False,
     }
     many = run(SampleConfig(top_k=1000, max_rounds=3, out=str(tmp_path / "many"), **common))
-    assert (many["rounds"], many["sampled"]) == (3, 30)
+    assert (many["rounds"], many["sampled"]) == (3, 10 + 20 + 40)  # each round twice the last
     d = many["dropped"]
     assert d["off_target"] + d["plane"] + d["points"] == many["sampled"] - many["kept"]
     text = format_summary(many)
     assert "fewer than top_k=1000 kept after 3 rounds (max_rounds=3)" in text
+    assert "in 3 rounds (10, 20, 40)" in text
     assert f"dropped {d['off_target']} off the target" in text
     one = run(SampleConfig(top_k=1, max_rounds=3, out=str(tmp_path / "one"), **common))
     assert (one["rounds"], one["sampled"]) == (1, 10) and one["kept"] >= 1
     # Round 1 is the single run's round: the same grasps, whatever comes after.
     first = {tuple(p.round(9).ravel()) for p in np.load(tmp_path / "one" / "grasps.npz")["poses"]}
     every = {tuple(p.round(9).ravel()) for p in np.load(tmp_path / "many" / "grasps.npz")["poses"]}
-    assert first <= every and len(every) == 30
+    assert first <= every and len(every) == 70
 
 
 def test_out_with_the_users_own_files_is_refused_before_sampling(tmp_path: Path) -> None:

@@ -136,9 +136,10 @@ class SampleConfig:
             score (:func:`cgs.sampling.scene.collision_aware_order`).
         gripper: a registered gripper name or a gripper YAML path; the geometric samplers use
             it; a learned sampler must be given the gripper it was trained for.
-        n: grasps sampled per round.
-        max_rounds: rounds of ``n`` grasps at most: while fewer than ``top_k`` grasps are kept,
-            another ``n`` are sampled (with another seed), up to ``max_rounds * n`` in all.
+        n: grasps sampled in the first round.
+        max_rounds: rounds at most: while fewer than ``top_k`` grasps are kept, another round
+            twice as large as the last is sampled (``n``, ``2 n``, ``4 n``, ..., with other
+            seeds), up to ``(2 ** max_rounds - 1) * n`` grasps in all.
         seed: seed of the sampler and of the point subsampling (an integer >= 0).
         num_points: the object cloud is subsampled (farthest points) to this many for the sampler.
         min_points: fewest object points accepted.

@@ -6,7 +6,9 @@ gripper reaches below the support plane or encloses observed points (the scene m
 plane's inliers). A grasp is *kept* when it is on target and free. Grasps are ranked free
 first, then by score (:func:`cgs.sampling.scene.collision_aware_order`, through
 :meth:`cgs.Grasps.top`), whatever the sampler. While fewer than ``top_k`` are kept, another
-round of ``n`` is sampled with another seed, ``max_rounds`` rounds at most.
+round is sampled with another seed, twice as large as the last (``n``, ``2 n``, ``4 n``, ...;
+a learned sampler's cost is mostly its one pass over the cloud, so a larger round costs little
+more), ``max_rounds`` rounds at most.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from cgs.sampling.scene import gripper_collisions
 from cgs.scene.config import SampleConfig
 from cgs.scene.select import Prepared
 
-__all__ = ["Sampled", "concat", "flag_grasps", "round_seed", "sample_rounds"]
+__all__ = ["Sampled", "concat", "flag_grasps", "round_seed", "round_size", "sample_rounds"]
 
 
 @dataclass
@@ -96,14 +98,24 @@ def round_seed(seed: int, r: int) -> int:
     return int(np.random.SeedSequence([seed, r]).generate_state(1)[0] >> 1)
 
 
+def round_size(n: int, r: int) -> int:
+    """Grasps sampled in round ``r`` (from 0): ``n * 2 ** r``."""
+    return int(n) * 2**r
+
+
 def sample_rounds(cfg: SampleConfig, prep: Prepared, sampler: Any) -> Sampled:
-    """Sample rounds of ``cfg.n`` grasps until ``cfg.top_k`` are kept (``cfg.max_rounds`` at
-    most), flag them and rank them."""
+    """Sample rounds of :func:`round_size` grasps until ``cfg.top_k`` are kept
+    (``cfg.max_rounds`` at most), flag them and rank them."""
     parts: list[Grasps] = []
     kept = 0
     for r in range(cfg.max_rounds):
         res = as_result(
-            sampler.sample(prep.points, prep.points_target, cfg.n, seed=round_seed(cfg.seed, r))
+            sampler.sample(
+                prep.points,
+                prep.points_target,
+                round_size(cfg.n, r),
+                seed=round_seed(cfg.seed, r),
+            )
         )
         g = flag_grasps(
             cfg, prep, np.asarray(res.grasps, np.float64), np.asarray(res.scores, np.float64)

@@ -179,7 +179,8 @@ def writers(
 def format_summary(s: dict[str, Any]) -> str:
     """One paragraph for the terminal: what was found, sampled, kept, and why others were not."""
     d = s["dropped"]
-    rounds = f" in {s['rounds']} rounds of {s['n']}" if s["rounds"] > 1 else ""
+    sizes = ", ".join(str(s["n"] * 2**r) for r in range(s["rounds"]))
+    rounds = f" in {s['rounds']} rounds ({sizes})" if s["rounds"] > 1 else ""
     text = (
         f"{s['input']}: support plane {s['plane_note']}. {s['object_points']} object points, "
         f"{s['target_points']} on the target ({s['target']}). {s['sampler']} sampled "
@@ -190,6 +191,6 @@ def format_summary(s: dict[str, Any]) -> str:
     if s["kept"] < s["top_k"]:
         text += (
             f"\n  fewer than top_k={s['top_k']} kept after {s['rounds']} rounds (max_rounds="
-            f"{s['max_rounds']}): raise max_rounds or n, or widen the target"
+            f"{s['max_rounds']}): raise max_rounds or n, widen the target, or see why above"
         )
     return text + "".join(f"\n  {p}" for p in s.get("outputs", []))
