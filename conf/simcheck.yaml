@@ -20,6 +20,7 @@ friction: null         # null: the h5's object/friction
 use_h5_com: true       # center of mass from the h5 (else the solid's centroid)
 use_h5_inertia: true   # inertia from the h5 where it has one (with use_h5_com)
 decomposition: {}      # CoACD options overriding cgs.sim.objects.COACD_DEFAULTS
+decomposition_timeout_s: null  # s per decomposition method; null: 300 s, more above 100 k faces
 
 hydra:
   output_subdir: null

@@ -11,7 +11,9 @@ Draws ``num_grasps`` grasps (half FleX positives, half negatives) from one ACRON
 simulates them with ``cgs.sim`` and prints, as its last line, one JSON object with
 ``agreement``, ``balanced_accuracy``, ``tp``, ``tn``, ``fp``, ``fn``, ``grasps_per_s`` and the
 agreement per bin of object width between the finger pads (a diagnostic computed from the mesh;
-the labels are never an input to the simulator).
+the labels are never an input to the simulator), and ``decomposition_method``: how the mesh became
+hulls (CoACD runs in a child process; a mesh that crashes it falls back, one that cannot be
+simulated is refused with a ``ValueError`` naming the file and the reason).
 """
 
 from __future__ import annotations
@@ -211,6 +213,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         com=data["com"] if cfg.use_h5_com else None,
         inertia=data["inertia"] if cfg.use_h5_com and cfg.get("use_h5_inertia", True) else None,
         cache_dir=cfg.get("cache_dir"),
+        source=data["mesh_path"],
+        timeout_s=cfg.get("decomposition_timeout_s"),
         **decomposition,  # type: ignore[arg-type]
     )
     t_decomp = time.perf_counter() - t0
@@ -235,6 +239,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             "object": data["name"],
             "num_grasps": len(idx),
             "num_hulls": len(obj.parts),
+            "decomposition_method": obj.decomposition_method,
             "grasps_per_s": len(idx) / t_sim if t_sim > 0 else float("nan"),
             "sim_seconds": t_sim,
             "decomposition_seconds": t_decomp,

@@ -181,7 +181,9 @@ def process_object(
     """Generate everything for object ``index`` (deterministic given the config and index).
 
     Raises:
-        ObjectLoadError: the object is unusable (reason in the message), or has no positive grasp.
+        ObjectLoadError: the object is unusable (reason in the message): it cannot be loaded, the
+            simulator refuses its mesh (:class:`cgs.sim.objects.MeshRefusedError`), or it has no
+            positive grasp.
     """
     timings = dict.fromkeys(STAGES, 0.0)
     t = time.perf_counter()
@@ -201,7 +203,17 @@ def process_object(
     surface = np.asarray(
         asset.mesh.sample(cfg.grasps.collision_points, seed=int(rng.integers(2**31)))
     )
-    grasps = _label_all(asset, cfg, sim_cfg, rng, surface, index, timings, cache_dir)
+    refused: tuple[type[Exception], ...] = ()
+    if cfg.label.method == "sim":
+        from cgs.sim.objects import MeshRefusedError
+
+        refused = (MeshRefusedError,)
+    try:
+        grasps = _label_all(asset, cfg, sim_cfg, rng, surface, index, timings, cache_dir)
+    except refused as e:  # a mesh the simulator cannot use: a skip with the reason
+        where = asset.meta.get("file", name)
+        reason = getattr(e, "reason", str(e))
+        raise ObjectLoadError(name, f"refused by the simulator ({where}): {reason}") from None
     positives = np.flatnonzero(grasps.success)
     if len(positives) == 0:
         raise ObjectLoadError(

@@ -2,7 +2,9 @@
 
 All geometry is in the object frame, metres. A mesh is split into convex hulls by CoACD once;
 the hulls are cached on disk under a key made of the mesh's bytes and the decomposition options,
-so the same mesh is never decomposed twice.
+so the same mesh is never decomposed twice. CoACD runs in a child process with a time limit
+(:mod:`cgs.sim.decompose`): a crash or a time-out falls back to the next method, and a mesh that
+cannot be simulated is refused with a :class:`MeshRefusedError` that names it and says why.
 """
 
 from __future__ import annotations
@@ -17,12 +19,17 @@ from typing import Any
 
 import numpy as np
 
+from cgs.sim import decompose as _native
+
 __all__ = [
     "COACD_DEFAULTS",
     "MESH_DECOMPOSITION",
     "PRIMITIVE_KINDS",
+    "Decomposition",
+    "MeshRefusedError",
     "Primitive",
     "SimObject",
+    "convex_decomposition",
     "decompose_mesh",
     "default_cache_dir",
     "primitive_mesh",
@@ -35,6 +42,11 @@ PRIMITIVE_KINDS = {"box": 3, "cylinder": 2, "sphere": 1, "capsule": 2}
 
 MAX_EXTENT_M = 2.0
 """Objects larger than this along any axis are rejected (likely a unit error: mm instead of m)."""
+
+MIN_EXTENT_M = 0.005
+"""Mesh objects smaller than this along every axis are refused: the pads sink up to 5 mm into an
+object at the grip force (``SimConfig.pad_penetration``), so such an object can be squeezed
+through, and at any plausible density it weighs less than :data:`MASS_RANGE_KG`'s 0.1 g."""
 
 MIN_PART_SIZE_M = 2.5e-4
 """Smallest primitive half size (0.5 mm parts): thinner ones are a unit error or degenerate."""
@@ -62,6 +74,19 @@ COACD_DEFAULTS: dict[str, Any] = {
     "seed": 0,
 }
 """CoACD options of :func:`decompose_mesh` (the mug: 24 hulls of <= 48 vertices in about 1 min)."""
+
+
+class MeshRefusedError(ValueError):
+    """A mesh the shake test cannot simulate (empty, flat, degenerate, NaN, absurdly sized, or
+    no decomposition method gave hulls). ``name``, ``source`` (its file, or "") and ``reason``
+    are kept for reports; the message holds all three."""
+
+    def __init__(self, name: str, reason: str, source: str | Path | None = None) -> None:
+        where = f"{name!r} ({source})" if source else repr(name)
+        super().__init__(f"SimObject.from_mesh({where}): {reason}")
+        self.name = name
+        self.source = str(source) if source else ""
+        self.reason = reason
 
 
 def default_cache_dir() -> Path:
@@ -138,6 +163,8 @@ class SimObject:
             at uniform density, scaled to ``mass``.
         extent: (2, 3) axis-aligned bounds of the geometry, metres.
         mesh_hash: hash of the source mesh (None for primitives).
+        decomposition_method: how a mesh became hulls, one of
+            :data:`cgs.sim.decompose.METHODS` (None for primitives).
     """
 
     name: str
@@ -148,6 +175,7 @@ class SimObject:
     inertia: np.ndarray | None = None
     extent: np.ndarray = field(default_factory=lambda: np.zeros((2, 3)))
     mesh_hash: str | None = None
+    decomposition_method: str | None = None
 
     def __post_init__(self) -> None:
         if not self.parts:
@@ -268,9 +296,16 @@ class SimObject:
         inertia: np.ndarray | None = None,
         cache_dir: str | Path | None = None,
         require_watertight: bool = False,
+        source: str | Path | None = None,
+        timeout_s: float | None = None,
         **decomposition: Any,
     ) -> SimObject:
         """An object from a triangle mesh, split into convex hulls by CoACD (cached on disk).
+
+        CoACD runs in a child process (:func:`convex_decomposition`): a crash or a time-out
+        falls back to CoACD's remeshing, a coarser decomposition, then the hulls of the mesh's
+        connected parts, with one log line saying which and why; :attr:`decomposition_method`
+        records the method used.
 
         Mass properties come from, in order: the arguments (ACRONYM's HDF5 gives ``mass``,
         ``com`` and ``inertia``); the mesh when it is watertight; the mesh after filling its
@@ -290,8 +325,18 @@ class SimObject:
             cache_dir: folder of the decomposition cache; None: :func:`default_cache_dir`.
             require_watertight: raise on a mesh that is not watertight (not even after filling
                 holes) instead of using its hulls' mass properties.
+            source: the mesh's file, named in refusals and logs.
+            timeout_s: time limit of each decomposition method, seconds; None:
+                :func:`cgs.sim.decompose.decomposition_timeout_s` of the mesh's face count.
             **decomposition: ``coacd.run_coacd`` options overriding :data:`COACD_DEFAULTS`
                 (``threshold``, ``max_convex_hull``, ``resolution``, ``seed``, ...).
+
+        Raises:
+            MeshRefusedError: (a ``ValueError``) a mesh that cannot be simulated, with the
+                reason: empty, NaN/inf vertices, every face of zero area, flat, smaller than
+                :data:`MIN_EXTENT_M` or larger than :data:`MAX_EXTENT_M`, no volume, a mass
+                outside :data:`MASS_RANGE_KG`, not watertight with ``require_watertight``, or no
+                decomposition method gave hulls.
         """
         import trimesh
 
@@ -299,46 +344,46 @@ class SimObject:
             raise ValueError(
                 f"SimObject.from_mesh({name!r}): expected a trimesh.Trimesh, got {type(mesh).__name__}"
             )
-        if len(mesh.faces) == 0 or len(mesh.vertices) < 4:
-            raise ValueError(
-                f"SimObject.from_mesh({name!r}): the mesh is empty ({len(mesh.vertices)} vertices, {len(mesh.faces)} faces)"
-            )
-        if not np.all(np.isfinite(mesh.vertices)):
-            raise ValueError(f"SimObject.from_mesh({name!r}): mesh vertices hold NaN or inf")
-        size = mesh.extents
-        if size.max() > MAX_EXTENT_M:
-            raise ValueError(
-                f"SimObject.from_mesh({name!r}): extent {np.round(size, 3).tolist()} m exceeds "
-                f"{MAX_EXTENT_M} m (apply the dataset's scale first)"
-            )
-        if size.min() <= 0:
-            raise ValueError(
-                f"SimObject.from_mesh({name!r}): the mesh is flat (extent {size.tolist()})"
-            )
+        _check_simulable(mesh, name, source)
         props, how = _watertight_solid(mesh)
         if props is None and require_watertight:
-            raise ValueError(
-                f"SimObject.from_mesh({name!r}): the mesh is not watertight (not even after "
-                "filling holes), so its volume and inertia are undefined; repair it or pass "
-                "require_watertight=False to use its convex hulls"
+            raise MeshRefusedError(
+                name,
+                "the mesh is not watertight (not even after filling holes), so its volume and "
+                "inertia are undefined; repair it or pass require_watertight=False to use its "
+                "convex hulls",
+                source,
             )
-        hulls, key, mode = _split(mesh, props, name, cache_dir, decomposition)
+        try:
+            hulls, key, method = _split(mesh, props, name, cache_dir, decomposition, timeout_s)
+        except _native.ChildFailed as e:  # the last method failed too
+            raise MeshRefusedError(
+                name, f"no decomposition method gave hulls: {e}", source
+            ) from None
         log.info(
-            "%s: %d convex hulls (CoACD on %s, preprocessing %s)",
+            "%s: %d convex hulls (%s on %s)",
             name,
             len(hulls),
+            method,
             how if props is not None else "the raw mesh",
-            mode,
         )
         if props is None:
             props = trimesh.util.concatenate([trimesh.Trimesh(h).convex_hull for h in hulls])
-            how = f"the union of its {len(hulls)} CoACD hulls (the mesh is not watertight)"
+            how = f"the union of its {len(hulls)} {method} hulls (the mesh is not watertight)"
         vol = float(abs(props.volume))
         if not vol > 0:
-            raise ValueError(f"SimObject.from_mesh({name!r}): the mesh has zero volume")
+            raise MeshRefusedError(name, "the mesh has zero volume", source)
         mass_given = mass is not None
         if mass is None:
             mass = density * vol
+            lo, hi = MASS_RANGE_KG
+            if not lo <= mass <= hi:
+                raise MeshRefusedError(
+                    name,
+                    f"its mass at {density:g} kg/m^3 is {mass:.3g} kg, outside [{lo}, {hi}] kg "
+                    f"(volume {vol:.3g} m^3; is the scale right?)",
+                    source,
+                )
         p = props.copy()
         if p.volume < 0:
             p.invert()
@@ -374,6 +419,45 @@ class SimObject:
             com=c,
             inertia=inr,
             mesh_hash=key,
+            decomposition_method=method,
+        )
+
+
+def _check_simulable(mesh: Any, name: str, source: str | Path | None) -> None:
+    """Refuse (:class:`MeshRefusedError`) a mesh no decomposition can make an object of."""
+    if len(mesh.faces) == 0 or len(mesh.vertices) < 4:
+        raise MeshRefusedError(
+            name,
+            f"the mesh is empty ({len(mesh.vertices)} vertices, {len(mesh.faces)} faces)",
+            source,
+        )
+    if not np.all(np.isfinite(mesh.vertices)):
+        raise MeshRefusedError(name, "mesh vertices hold NaN or inf", source)
+    if not np.any(mesh.area_faces > 0):
+        raise MeshRefusedError(
+            name, f"every one of its {len(mesh.faces)} faces has zero area", source
+        )
+    used = np.asarray(mesh.vertices)[np.unique(mesh.faces)]
+    size = used.max(0) - used.min(0)
+    if size.max() > MAX_EXTENT_M:
+        raise MeshRefusedError(
+            name,
+            f"extent {np.round(size, 3).tolist()} m exceeds {MAX_EXTENT_M} m: too large for a "
+            "Panda grasp (80 mm opening, 3 kg payload), or a unit error (apply the dataset's "
+            "scale first)",
+            source,
+        )
+    if size.max() < MIN_EXTENT_M:
+        raise MeshRefusedError(
+            name,
+            f"extent {np.round(size * 1e3, 3).tolist()} mm is under {MIN_EXTENT_M * 1e3:g} mm "
+            "along every axis: the finger pads sink up to 5 mm at the grip force (or a unit "
+            "error: metres expected)",
+            source,
+        )
+    if size.min() <= 0:
+        raise MeshRefusedError(
+            name, f"the mesh is flat (extent {size.tolist()} m), it has no volume", source
         )
 
 
@@ -407,9 +491,15 @@ def surface_fit(mesh: Any, hulls: list[np.ndarray], samples: int = 2000) -> tupl
 
 
 def _split(
-    mesh: Any, solid: Any, name: str, cache_dir: str | Path | None, options: dict[str, Any]
+    mesh: Any,
+    solid: Any,
+    name: str,
+    cache_dir: str | Path | None,
+    options: dict[str, Any],
+    timeout_s: float | None = None,
 ) -> tuple[list[np.ndarray], str, str]:
-    """(hulls, cache key, preprocessing used) of :meth:`SimObject.from_mesh`.
+    """(hulls, cache key, method of :data:`cgs.sim.decompose.METHODS`) of
+    :meth:`SimObject.from_mesh`.
 
     CoACD's manifold preprocessing rebuilds the surface on a voxel grid and thickens thin parts
     by about a voxel (a 6 mm top of a 1 m table to 10.6 mm, a mug's walls by 1-2 mm:
@@ -417,24 +507,27 @@ def _split(
     watertight ``solid`` is split as it is; a mesh that is not watertight is split as it is too
     when its hulls pass :func:`surface_fit` within :data:`FIT_TOLERANCE_M` (the check is cached
     beside the hulls), and is remeshed only otherwise. A ``preprocess_mode`` in ``options``
-    is obeyed as given.
+    is obeyed as given. Where CoACD fell back to another method, its hulls are kept as they are.
     """
+    kw: dict[str, Any] = {"cache_dir": cache_dir, "name": name, "timeout_s": timeout_s}
     if "preprocess_mode" in options:
         opts = dict(options)
         if opts["preprocess_mode"] != "off":
             opts.setdefault("preprocess_resolution", preprocess_resolution_for(mesh))
-        hulls, key = decompose_mesh(mesh, cache_dir=cache_dir, **opts)
-        return hulls, key, str(opts["preprocess_mode"])
+        d = convex_decomposition(mesh, **kw, **opts)
+        return d.hulls, d.key, d.method
     if solid is not None:
-        hulls, key = decompose_mesh(solid, cache_dir=cache_dir, **options, preprocess_mode="off")
-        return hulls, key, "off"
-    hulls, key = decompose_mesh(mesh, cache_dir=cache_dir, **options, preprocess_mode="off")
+        d = convex_decomposition(solid, **kw, **options, preprocess_mode="off")
+        return d.hulls, d.key, d.method
+    d = convex_decomposition(mesh, **kw, **options, preprocess_mode="off")
+    if d.method != "coacd":  # CoACD failed on it: the fallback already went past remeshing
+        return d.hulls, d.key, d.method
     folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
-    check = folder / f"{key}.fit.json"
+    check = folder / f"{d.key}.fit.json"
     try:
         out, miss = json.loads(check.read_text())["p95_m"]
     except (OSError, ValueError, KeyError):
-        out, miss = surface_fit(mesh, hulls)
+        out, miss = surface_fit(mesh, d.hulls)
         check.write_text(json.dumps({"p95_m": [out, miss]}))
     if max(out, miss) <= FIT_TOLERANCE_M:
         log.info(
@@ -444,7 +537,7 @@ def _split(
             out * 1e3,
             miss * 1e3,
         )
-        return hulls, key, "off"
+        return d.hulls, d.key, d.method
     log.info(
         "%s: not watertight and its unremeshed hulls do not fit it (95th percentiles %.2f mm "
         "outside, %.2f mm missing > %.1f mm): remeshing (CoACD preprocessing)",
@@ -455,24 +548,37 @@ def _split(
     )
     opts = {**options, "preprocess_mode": "on"}
     opts.setdefault("preprocess_resolution", preprocess_resolution_for(mesh))
-    hulls, key = decompose_mesh(mesh, cache_dir=cache_dir, **opts)
-    return hulls, key, "on"
+    d = convex_decomposition(mesh, **kw, **opts)
+    return d.hulls, d.key, d.method
 
 
 def _watertight_solid(mesh: Any) -> tuple[Any, str]:
-    """(solid, how): the mesh itself or with its holes filled when that makes it watertight,
-    else (None, reason)."""
+    """(solid, how): the mesh itself, or repaired (holes filled, faces oriented) when that makes
+    it a watertight solid with a positive definite inertia, else (None, reason)."""
     import trimesh
 
-    if mesh.is_watertight:
+    if mesh.is_watertight and mesh.is_winding_consistent and _is_solid(mesh):
         return mesh, "the watertight mesh"
     m = mesh.copy()
     m.merge_vertices()
     trimesh.repair.fill_holes(m)
     trimesh.repair.fix_normals(m)
-    if m.is_watertight and abs(m.volume) > 0:
+    if m.is_watertight and m.is_winding_consistent and _is_solid(m):
+        if mesh.is_watertight:  # closed, but faces wound both ways (flipped faces)
+            return m, "the watertight mesh with its faces oriented"
         return m, "the mesh with its holes filled"
     return None, "the mesh is not watertight"
+
+
+def _is_solid(mesh: Any) -> bool:
+    """A closed surface that encloses a volume with a positive definite inertia (faces wound
+    both ways or a self-crossing surface give none)."""
+    with np.errstate(divide="ignore", invalid="ignore"):  # trimesh divides by a zero volume
+        vol = float(mesh.volume)
+        if not (np.isfinite(vol) and abs(vol) > 0):
+            return False
+        inr = np.asarray(mesh.moment_inertia, float) * np.sign(vol)
+    return bool(np.all(np.isfinite(inr)) and np.linalg.eigvalsh((inr + inr.T) / 2).min() > 0)
 
 
 def _hull_volume_centroid(vertices: np.ndarray) -> tuple[float, np.ndarray]:
@@ -527,6 +633,38 @@ def _mesh_key(mesh: Any, options: dict[str, Any]) -> str:
     return h.hexdigest()[:32]
 
 
+KNOWN_OPTIONS = frozenset(COACD_DEFAULTS) | {
+    "mcts_nodes",
+    "mcts_iterations",
+    "mcts_max_depth",
+    "pca",
+    "merge",
+    "extrude",
+    "extrude_margin",
+    "apx_mode",
+    "preprocess_mode",
+    "real_metric",
+}
+"""``coacd.run_coacd`` options :func:`decompose_mesh` accepts."""
+
+
+@dataclass(frozen=True)
+class Decomposition:
+    """What :func:`convex_decomposition` made of a mesh.
+
+    Attributes:
+        hulls: (V_i, 3) hull vertices, object frame, metres.
+        key: the cache key (mesh bytes and the requested options).
+        method: the method that gave the hulls, one of :data:`cgs.sim.decompose.METHODS`.
+        note: why earlier methods were passed over ("" when the first one gave the hulls).
+    """
+
+    hulls: list[np.ndarray]
+    key: str
+    method: str
+    note: str = ""
+
+
 def decompose_mesh(
     mesh: Any,
     cache_dir: str | Path | None = None,
@@ -541,32 +679,53 @@ def decompose_mesh(
             seed); they are part of the cache key.
 
     Returns:
-        (hulls, key): a list of (V, 3) hull vertex arrays, and the cache key.
+        (hulls, key): a list of (V, 3) hull vertex arrays, and the cache key. The method and its
+        fallbacks: :func:`convex_decomposition`.
     """
-    import trimesh
+    d = convex_decomposition(mesh, cache_dir=cache_dir, **options)
+    return d.hulls, d.key
 
-    unknown = (
-        set(options)
-        - set(COACD_DEFAULTS)
-        - {
-            "mcts_nodes",
-            "mcts_iterations",
-            "mcts_max_depth",
-            "pca",
-            "merge",
-            "extrude",
-            "extrude_margin",
-            "apx_mode",
-            "preprocess_mode",
-            "real_metric",
-        }
-    )
+
+def convex_decomposition(
+    mesh: Any,
+    cache_dir: str | Path | None = None,
+    name: str = "mesh",
+    timeout_s: float | None = None,
+    **options: Any,
+) -> Decomposition:
+    """Convex hulls of ``mesh``, CoACD in a child process with fallbacks, cached on disk.
+
+    The methods of :data:`cgs.sim.decompose.METHODS` are tried in order, each in a child process
+    given ``timeout_s``: CoACD with ``options`` (the same hulls as CoACD run in this process),
+    CoACD's remeshing, a coarser remeshing (:data:`cgs.sim.decompose.COARSE_OPTIONS`), the hulls
+    of the connected parts. Each failure logs one warning, e.g. ``decomposition of chair: coacd
+    crashed (signal 11); using coacd-remesh``. The result, fallback or not, is cached under the
+    key of the requested options with its method, so a mesh that crashes CoACD crashes it once;
+    delete ``<key>.npz`` to try again.
+
+    Args:
+        mesh: ``trimesh.Trimesh`` in metres.
+        cache_dir: cache folder; None: :func:`default_cache_dir`.
+        name: the mesh's label in the log.
+        timeout_s: seconds per method; None:
+            :func:`cgs.sim.decompose.decomposition_timeout_s` of the face count.
+        **options: CoACD options (threshold, max_convex_hull, preprocess_resolution, resolution,
+            seed); they are part of the cache key, the time limit is not.
+
+    Raises:
+        cgs.sim.decompose.ChildFailed: every method failed (the reasons, in order).
+    """
+    unknown = set(options) - KNOWN_OPTIONS
     if unknown:
         raise ValueError(
             f"decompose_mesh: unknown CoACD options {sorted(unknown)}; known: {sorted(COACD_DEFAULTS)}"
         )
-    options = {**COACD_DEFAULTS, **options}
-    key = _mesh_key(mesh, options)
+    if timeout_s is None:
+        timeout_s = _native.decomposition_timeout_s(len(mesh.faces))
+    elif not (np.isfinite(timeout_s) and timeout_s > 0):
+        raise ValueError(f"decompose_mesh: timeout_s must be seconds > 0, got {timeout_s!r}")
+    requested = {**COACD_DEFAULTS, **options}
+    key = _mesh_key(mesh, requested)
     folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     path = folder / f"{key}.npz"
     if path.is_file():
@@ -574,16 +733,91 @@ def decompose_mesh(
             with np.load(path) as z:
                 n = int(z["n"])
                 hulls = [np.asarray(z[f"h{i}"], float) for i in range(n)]
+                # entries from before the fallbacks were all made by CoACD
+                method = str(z["method"]) if "method" in z else "coacd"
+                note = str(z["note"]) if "note" in z else ""
             if hulls:
-                return hulls, key
+                if method != "coacd":
+                    log.warning("decomposition of %s: cached %s hulls (%s)", name, method, note)
+                return Decomposition(hulls, key, method, note)
         except Exception as e:  # a truncated file from an interrupted write: recompute
             log.warning("decomposition cache %s unreadable (%s); recomputing", path, e)
-    import coacd
+    v = np.asarray(mesh.vertices, np.float64)
+    f = np.asarray(mesh.faces, np.int64)
+    notes: list[str] = []
+    steps = _methods(mesh, options, requested)
+    for i, (method, target, kwargs) in enumerate(steps):
+        try:
+            parts = _run_method(target, v, f, kwargs, timeout_s)
+        except _native.ChildFailed as e:
+            notes.append(f"{method} {e.reason}")
+            if i + 1 == len(steps):
+                raise _native.ChildFailed(name, "; ".join(notes)) from None
+            log.warning(
+                "decomposition of %s: %s %s; using %s", name, method, e.reason, steps[i + 1][0]
+            )
+            continue
+        hulls = _solid_hulls(parts)
+        if not hulls and i == 0:  # as before the fallbacks, so that stores stay as they are
+            hulls = [np.asarray(mesh.convex_hull.vertices, float)]
+            notes.append(f"{method} gave no solid part: the mesh's convex hull")
+        if hulls:
+            break
+        notes.append(f"{method} gave no solid hull")
+        if i + 1 == len(steps):
+            raise _native.ChildFailed(name, "; ".join(notes))
+        log.warning(
+            "decomposition of %s: %s gave no solid hull; using %s", name, method, steps[i + 1][0]
+        )
+    note = "; ".join(notes)
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = folder / f".{key}.{os.getpid()}.tmp.npz"
+    arrays: dict[str, Any] = {f"h{i}": h for i, h in enumerate(hulls)}
+    np.savez(tmp, n=np.array(len(hulls)), method=np.array(method), note=np.array(note), **arrays)
+    tmp.replace(path)
+    return Decomposition(hulls, key, method, note)
 
-    coacd.set_log_level("error")
-    parts = coacd.run_coacd(
-        coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)), **options
-    )
+
+def _methods(
+    mesh: Any, options: dict[str, Any], requested: dict[str, Any]
+) -> list[tuple[str, str, dict[str, Any]]]:
+    """(method, child target, keyword arguments) of each method tried, in order."""
+    remesh = requested.get("preprocess_mode") == "on"
+    steps = [("coacd-remesh" if remesh else "coacd", _native.COACD_TARGET, requested)]
+    if not remesh:
+        opts = {**requested, "preprocess_mode": "on"}
+        if "preprocess_resolution" not in options:
+            opts["preprocess_resolution"] = preprocess_resolution_for(mesh)
+        steps.append(("coacd-remesh", _native.COACD_TARGET, opts))
+    steps.append(("coacd-coarse", _native.COACD_TARGET, {**requested, **_native.COARSE_OPTIONS}))
+    most = int(requested["max_convex_hull"])
+    hull_opts = {
+        "max_hulls": most if most > 0 else 64,
+        "max_vertices": int(requested["max_ch_vertex"]),
+    }
+    steps.append(("part-hulls", _native.PART_HULLS_TARGET, hull_opts))
+    return steps
+
+
+def _run_method(
+    target: str, vertices: np.ndarray, faces: np.ndarray, kwargs: dict[str, Any], timeout_s: float
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``target``'s parts, from a child process (in this one for a stand-in of CoACD)."""
+    if target == _native.COACD_TARGET:
+        import coacd
+
+        if getattr(coacd.run_coacd, "__module__", "coacd") != "coacd":
+            # coacd.run_coacd was replaced in this process (a test's stand-in): a child would
+            # import the real one, so the replacement, which is Python, runs here.
+            coacd.set_log_level("error")
+            return list(coacd.run_coacd(coacd.Mesh(vertices, faces), **kwargs))
+    return _native.run_in_child(target, vertices, faces, kwargs, timeout_s)
+
+
+def _solid_hulls(parts: list[tuple[np.ndarray, np.ndarray]]) -> list[np.ndarray]:
+    """Vertices of the convex hull of each part that has a volume."""
+    import trimesh
+
     hulls = []
     for v, f in parts:
         v = np.asarray(v, float)
@@ -591,11 +825,4 @@ def decompose_mesh(
             hull = trimesh.Trimesh(v, np.asarray(f)).convex_hull
             if hull.volume > 1e-12:
                 hulls.append(np.asarray(hull.vertices, float))
-    if not hulls:
-        hulls = [np.asarray(mesh.convex_hull.vertices, float)]
-    folder.mkdir(parents=True, exist_ok=True)
-    tmp = folder / f".{key}.{os.getpid()}.tmp.npz"
-    arrays: dict[str, Any] = {f"h{i}": h for i, h in enumerate(hulls)}
-    np.savez(tmp, n=np.array(len(hulls)), **arrays)
-    tmp.replace(path)
-    return hulls, key
+    return hulls
