@@ -53,6 +53,18 @@ def test_table2_job_metrics_and_skip_on_rerun(
     for r in rows:
         sel = ex["target"] == int(r["target"])
         assert sel.sum() == int(r["executed"]) and ex["success"][sel].sum() == int(r["successes"])
+    # What became of every executed grasp, and the sampler's own (random kept) success.
+    counts = {k: v["count"] for k, v in m["outcomes"].items()}
+    assert set(counts) == {"success", "dropped", "initial_collision", "empty", "unstable"}
+    assert sum(counts.values()) == m["n_executed"]
+    assert counts["success"] == sum(int(r["successes"]) for r in rows)
+    for r in rows:
+        outcomes = sum(int(r[f"outcome_{k}"]) for k in counts)
+        assert outcomes == int(r["executed"])
+        assert int(r["executed_random"]) == min(10, int(r["kept"]))
+        assert 0 <= int(r["successes_random"]) <= int(r["executed_random"])
+    lo, hi = m["random_success_rate"]["ci95"]
+    assert 0 <= lo <= m["random_success_rate"]["value"] <= hi <= 1
     assert json.loads((out / "metrics.json").read_text())["key"] == m["key"]
     assert not (out / "targets.partial.jsonl").exists()
     # The same job again is skipped; another budget is not.
@@ -199,6 +211,25 @@ def test_checkpoint_sampler_runs_the_table(
         f"sampler.evaluator={untrained_checkpoints['evaluator']}",
     )
     assert m["n_targets"] == 4 and 0 <= m["kept_ratio"]["value"] <= 1
+    assert m["model"] == "vcgs"  # the shipped ranking: collision-aware
+    rows = list(csv.DictReader((tmp_path / "o" / "per_target.csv").open()))
+    # The top-k are free whenever enough kept grasps are.
+    for r in rows:
+        free_executed = int(r["executed"]) - int(r["executed_flagged"])
+        assert free_executed == min(int(r["executed"]), int(r["kept_free"]))
+    # The paper's ranking (the evaluator alone) and refinement are config switches, named apart.
+    paper = _run(
+        tiny_store,
+        tmp_path / "paper",
+        "sampler=vcgs",
+        "budget=16",
+        "benchmark.split=all",
+        f"sampler.checkpoint={untrained_checkpoints['vcgs']}",
+        f"sampler.evaluator={untrained_checkpoints['evaluator']}",
+        "sampler.collision_check=false",
+        "sampler.refine=2",
+    )
+    assert paper["model"] == "vcgs-paper+refine2" and paper["executed_flagged"] == 0
     with pytest.raises(ValueError, match=r"expected a tai checkpoint for sampler=graspnet_tai"):
         _run(
             tiny_store,

@@ -215,11 +215,18 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 
 
 def _model_name(cfg: DictConfig, sampler: Any) -> str:
+    """The sampler's name, with its ranking when it is not the shipped one: ``vcgs-paper``
+    (``sampler.collision_check=false``: the evaluator's score alone), ``vcgs+refine5``."""
+    name = str(getattr(sampler, "name", type(sampler).__name__))
     if HydraConfig.initialized():
         choice = HydraConfig.get().runtime.choices.get("sampler")
         if choice and choice not in ("model",):
-            return str(choice)
-    return str(getattr(sampler, "name", type(sampler).__name__))
+            name = str(choice)
+    if getattr(sampler, "collision_check", True) is False:
+        name += "-paper"
+    if getattr(sampler, "refine", 0):
+        name += f"+refine{int(sampler.refine)}"
+    return name
 
 
 def _write(out: Path, metrics: dict[str, Any], rows: list[dict[str, Any]]) -> None:

@@ -48,6 +48,16 @@ def _v(m: dict[str, Any], key: str) -> float:
     return float(x["value"] if isinstance(x, dict) else x)
 
 
+def _opt(m: dict[str, Any], key: str) -> float:
+    """A figure that older metrics.json files lack (NaN then)."""
+    return _v(m, key) if key in m else float("nan")
+
+
+def _outcome(m: dict[str, Any], name: str) -> float:
+    """The share of the executed grasps that ended as ``name`` (NaN for older files)."""
+    return float(m["outcomes"][name]["share"]) if "outcomes" in m else float("nan")
+
+
 def _pct(x: float) -> str:
     return "-" if math.isnan(x) else f"{100 * x:.0f}"
 
@@ -60,6 +70,13 @@ def flat(m: dict[str, Any]) -> dict[str, Any]:
         row[f"{key}_lo"], row[f"{key}_hi"] = m[key]["ci95"]
     for key in ("inference_time_s", "n_objects", "n_targets", "n_executed", "sim"):
         row[key] = m[key]
+    if "random_success_rate" in m:
+        row["random_success_rate"] = _v(m, "random_success_rate")
+        row["random_success_rate_lo"], row["random_success_rate_hi"] = m["random_success_rate"][
+            "ci95"
+        ]
+    for name, o in m.get("outcomes", {}).items():
+        row[f"executed_{name}"] = o["share"]
     if m["protocol"] == "table3":
         row["grasps_sampled"] = m["grasps_sampled"]
         row["lower_bound_sampled"] = m["lower_bound_sampled"]
@@ -79,6 +96,10 @@ def table2_markdown(jobs: list[dict[str, Any]]) -> str:
         ("unconstrained", "success %", lambda j: _pct(_v(j, "success_rate"))),
         ("constrained", "success %", lambda j: _pct(_v(j, "success_rate"))),
         ("constrained", "kept %", lambda j: _pct(_v(j, "kept_ratio"))),
+        ("constrained", "random-10 success %", lambda j: _pct(_opt(j, "random_success_rate"))),
+        ("constrained", "initial collision %", lambda j: _pct(_outcome(j, "initial_collision"))),
+        ("constrained", "dropped %", lambda j: _pct(_outcome(j, "dropped"))),
+        ("constrained", "empty %", lambda j: _pct(_outcome(j, "empty"))),
         ("constrained", "time (s)", lambda j: f"{j['inference_time_s']:.3f}"),
         ("unconstrained", "time (s)", lambda j: f"{j['inference_time_s']:.3f}"),
         ("constrained", "coverage %", lambda j: _pct(_v(j, "coverage"))),
@@ -197,8 +218,9 @@ def table3_markdown(jobs: list[dict[str, Any]], test: dict[str, Any] | None) -> 
 
 def _write_csv(path: Path, jobs: list[dict[str, Any]]) -> None:
     rows = [flat(j) for j in jobs]
+    fields = list(dict.fromkeys(k for r in rows for k in r))  # older jobs lack newer columns
     with path.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w = csv.DictWriter(f, fieldnames=fields, restval="")
         w.writeheader()
         w.writerows(rows)
 
