@@ -38,17 +38,29 @@ sys.path.insert(0, str(REPO / "src"))
 
 MODELS = {
     "vcgs": "vcgs",
-    "evaluator": "evaluator",
     "graspnet": "graspnet",
     "graspnet_tai": "graspnet_tai",
+    "evaluator": "evaluator",
 }
-"""Shipped name -> ``model=`` config."""
+"""Shipped name -> ``model=`` config, in training order: the evaluator comes last, since it
+learns from the trained samplers' own grasps (:data:`ONPOLICY`)."""
+
+ONPOLICY = {"samplers": ["vcgs", "graspnet", "graspnet_tai"], "examples": 4, "grasps": 24}
+"""The evaluator's on-policy data (``python -m cgs.data.onpolicy``): each shipped sampler's raw
+grasps on ``examples`` target areas of every object of the store, ``grasps`` per area,
+shake-tested; written to ``<runs>/onpolicy`` (resumable) before the evaluator trains."""
+
+ONPOLICY_MIX = "[0.2,0.25,0.2,0.35]"
+"""``data.evaluator_mix`` of the evaluator: positives, hard negatives, simulated negatives and
+the samplers' own grasps."""
 
 EPOCHS = {"vcgs": 10, "evaluator": 8, "graspnet": 8, "graspnet_tai": 6}
 """Epochs of ``--steps`` (100) steps each model shipped with: what fits the 2-hour budget on a
 2-core machine with the store (``--epochs`` overrides them all)."""
 
-MODEL_OVERRIDES = {"evaluator": ["data.grasps_per_example=512"]}
+MODEL_OVERRIDES = {
+    "evaluator": ["data.grasps_per_example=512", f"data.evaluator_mix={ONPOLICY_MIX}"]
+}
 """Per-model ``cgs.train`` overrides: the evaluator's per-grasp head is cheap beside its
 backbone pass, so 512 grasps per cloud give it 3x the examples per second of 128."""
 
@@ -78,6 +90,28 @@ def acronym_store(root: Path, env: dict[str, str]) -> Path | None:
         f"out={out}",
     ]
     print("$", " ".join(["python", *cmd[1:]]), flush=True)
+    subprocess.run(cmd, cwd=REPO, env=env, check=True)
+    return out
+
+
+def onpolicy_grasps(out: Path, env: dict[str, str], args: argparse.Namespace) -> Path:
+    """Label the shipped samplers' own grasps on the default store (resumes; see ONPOLICY)."""
+    cmd = [
+        sys.executable,
+        "-m",
+        "cgs.data.onpolicy",
+        str(Path("~/.cache/cgs/stores/builtin48-v3").expanduser()),
+        str(out),
+        "--samplers",
+        *ONPOLICY["samplers"],
+        "--examples",
+        str(ONPOLICY["examples"]),
+        "--grasps",
+        str(ONPOLICY["grasps"]),
+        "--seed",
+        str(args.seed),
+    ]
+    print("$", shlex.join(["python", *cmd[1:]]), flush=True)
     subprocess.run(cmd, cwd=REPO, env=env, check=True)
     return out
 
@@ -246,6 +280,9 @@ def main() -> None:
         args.extra = [f'data.extra_paths=["{ACRONYM_STORE}"]', *args.extra]
     for name in args.models:
         run_dir = Path(args.runs) / name
+        if name == "evaluator":
+            onpolicy = onpolicy_grasps(Path(args.runs) / "onpolicy", env, args)
+            args.extra = [f"data.onpolicy_path={onpolicy}", *args.extra]
         done = run_dir / "metrics.json"
         cmd = train_command(name, run_dir, args)
         if not done.is_file():

@@ -27,6 +27,7 @@ key          shape, dtype      meaning
 from __future__ import annotations
 
 import argparse
+import hashlib
 import itertools
 import json
 import logging
@@ -159,7 +160,10 @@ def label_sampler_grasps(
     ):
         if isinstance(v, bool) or int(v) != v or v < 1:
             raise ValueError(f"{name}: expected an integer >= 1, got {v!r}")
+    from cgs.sampling.api import pretrained_path
+
     store = CongStore(store_path)
+    files = [Path(s) if str(s).endswith(".ckpt") else pretrained_path(str(s)) for s in samplers]
     out = Path(out).expanduser()
     shards = out / "shards"
     shards.mkdir(parents=True, exist_ok=True)
@@ -167,6 +171,8 @@ def label_sampler_grasps(
         "store": str(Path(store_path).expanduser()),
         "store_hash": store.attrs.get("config_hash"),
         "samplers": list(samplers),
+        # Retrained weights make other grasps: their digests keep an old folder from resuming.
+        "sampler_sha256": [hashlib.sha256(f.read_bytes()).hexdigest()[:16] for f in files],
         "examples_per_object": int(examples_per_object),
         "grasps_per_example": int(grasps_per_example),
         "sim": sim,
