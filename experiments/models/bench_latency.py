@@ -4,10 +4,13 @@
 for each architecture, a VCGS sampler and an evaluator with the default configs
 (``conf/model/vcgs.yaml``, ``conf/model/evaluator.yaml``; random weights: the time does not
 depend on them) go through ``cgs.GraspSampler.sample`` (door checks, centring, resampling,
-sampling, scoring, on-target test) for n grasps; the median of ``--repeats`` runs after one
-warm-up is reported. Prints a table, then as its last line one JSON object with ``t100_paper``,
-``t1000_paper``, ``t100_fast``, ``t1000_fast``, ``t10000_fast`` (seconds) and
-``speedup_1000`` (paper / fast at 1000), plus the load average and thread count.
+sampling, scoring, on-target test, collision check: the shipped ranking) for n grasps; the
+median of ``--repeats`` runs after one warm-up is reported. The one-pass network is also timed
+without the collision check (``collision_check=False``: the paper's ranking) and with 5 steps
+of refinement (``refine=5``). Prints a table, then as its last line one JSON object with
+``t100_paper``, ``t1000_paper``, ``t100_fast``, ``t1000_fast``, ``t10000_fast``,
+``t<n>_fast_nocheck``, ``t<n>_fast_refine5`` (seconds) and ``speedup_1000`` (paper / fast at
+1000), plus the load average and thread count.
 """
 
 from __future__ import annotations
@@ -47,13 +50,13 @@ def cloud(n: int = 1024, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
 
 
 def median_time(
-    sampler: cgs.GraspSampler, pts: np.ndarray, mask: np.ndarray, n: int, r: int
+    sampler: cgs.GraspSampler, pts: np.ndarray, mask: np.ndarray, n: int, r: int, refine: int = 0
 ) -> float:
-    sampler.sample(pts, mask, n=n, seed=0)  # warm-up
+    sampler.sample(pts, mask, n=n, seed=0, refine=refine)  # warm-up
     ts = []
     for i in range(r):
         t = time.perf_counter()
-        g = sampler.sample(pts, mask, n=n, seed=i + 1)
+        g = sampler.sample(pts, mask, n=n, seed=i + 1, refine=refine)
         ts.append(time.perf_counter() - t)
         assert len(g) == n
     return float(np.median(ts))
@@ -68,20 +71,33 @@ def main() -> None:
     torch.manual_seed(0)
     pts, mask = cloud()
     res: dict[str, float] = {}
-    budgets = {"paper": (100, 1000), "fast": (100, 1000, 10000)}
+    # (arch, variant, collision check, refinement steps, budgets)
+    rows = [
+        ("paper", "", True, 0, (100, 1000)),
+        ("fast", "", True, 0, (100, 1000, 10000)),
+        ("fast", "_nocheck", False, 0, (100, 1000, 10000)),
+        ("fast", "_refine5", True, 5, (100, 1000)),
+    ]
     print(
         f"cloud: {len(pts)} points, target area {mask.mean():.0%} of them; threads {args.threads}"
     )
-    print(f"{'arch':<6} {'n':>6} {'seconds':>9} {'grasps/s':>9}")
-    for arch, ns in budgets.items():
-        sampler = cgs.GraspSampler(
+    print(f"{'arch':<6} {'ranking':<20} {'n':>6} {'seconds':>9} {'grasps/s':>9}")
+    nets = {
+        arch: (
             GraspCVAEModule(**model_kwargs("vcgs", arch)),
             GraspEvaluatorModule(**model_kwargs("evaluator", arch)),
         )
+        for arch in ("paper", "fast")
+    }
+    for arch, variant, check, refine, ns in rows:
+        sampler = cgs.GraspSampler(*nets[arch], collision_check=check)
+        what = ("collision check" if check else "score only") + (
+            f", refine {refine}" * bool(refine)
+        )
         for n in ns:
-            t = median_time(sampler, pts, mask, n, args.repeats)
-            res[f"t{n}_{arch}"] = round(t, 4)
-            print(f"{arch:<6} {n:>6} {t:>9.4f} {n / t:>9.0f}", flush=True)
+            t = median_time(sampler, pts, mask, n, args.repeats, refine)
+            res[f"t{n}_{arch}{variant}"] = round(t, 4)
+            print(f"{arch:<6} {what:<20} {n:>6} {t:>9.4f} {n / t:>9.0f}", flush=True)
     res["speedup_1000"] = round(res["t1000_paper"] / res["t1000_fast"], 1)
     res["load_average_1min"] = os.getloadavg()[0]
     res["threads"] = args.threads
