@@ -6,10 +6,19 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 PY=${PY:-.venv/bin/python}
 export MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=100000000000 WANDB_MODE=offline
-bench() { "$PY" -m cgs.benchmark -m hydra.sweep.dir=experiments/table2/runs progress=false "$@"; }
-bench sampler=oracle mode=constrained,unconstrained budget=100
-bench sampler=vcgs,graspnet,graspnet_tai mode=constrained budget=100,500,5000,10000
-bench sampler=vcgs,graspnet mode=unconstrained budget=100,500,5000,10000
-bench sampler=antipodal,antipodal_free mode=constrained,unconstrained budget=100
-bench sampler=antipodal,antipodal_free mode=constrained budget=500
-"$PY" -m cgs.report experiments/table2/runs --out experiments/table2
+RUNS=experiments/table2/runs
+bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER
+  local dir=$1; shift
+  "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS/$dir" progress=false "$@"
+}
+# The shipped samplers as a user gets them: collision-aware ranking by the shipped evaluator.
+bench shipped sampler=vcgs,graspnet mode=constrained budget=100
+# The paper's protocol: the same samplers ranked by the evaluator's score alone.
+bench paper sampler=vcgs,graspnet mode=constrained budget=100 sampler.collision_check=false
+# Evaluator-guided refinement (5 steps) before the ranking.
+bench refine sampler=vcgs,graspnet mode=constrained budget=100 sampler.refine=5
+# A budget that pays, and the baselines.
+bench shipped sampler=vcgs,graspnet mode=constrained budget=1000,10000
+bench shipped sampler=graspnet_tai,antipodal mode=constrained budget=100
+bench shipped sampler=vcgs,graspnet mode=constrained budget=500,5000
+"$PY" -m cgs.report "$RUNS" --out experiments/table2
