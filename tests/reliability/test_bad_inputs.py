@@ -40,6 +40,7 @@ from cgs.data.split import assign_splits
 from cgs.data.store import remove_store
 from cgs.data.testing import synthetic_record, tiny_config
 from cgs.data.verify import main as verify_main
+from cgs.evaluation.config import BenchmarkConfig
 from cgs.geometry import (
     ball_neighbourhood,
     ball_query,
@@ -59,7 +60,6 @@ from cgs.geometry import (
     random_quaternions,
     rt_to_matrix,
 )
-from cgs.evaluation.config import BenchmarkConfig
 from cgs.sampling.antipodal import AntipodalSampler
 from cgs.sampling.base import SampleResult
 
