@@ -261,8 +261,10 @@ def report(root: Path, out: Path, compare: list[str] | None = None) -> str:
 def picture(root: Path, path: Path) -> Path:
     """Draw the grasps the constrained Table II jobs under ``root`` executed on one target.
 
-    The jobs of the smallest budget are compared; the target is the smallest area (above 5 %
-    of the cloud) that every one of them executed grasps on (:func:`cgs.viz.compare.pick_target`).
+    The jobs of the smallest budget are compared on one target: among those every job executed
+    grasps on with an area of 5-30 % of the cloud, the one of median success (the mean over the
+    jobs of the share held), so the picture shows a typical small area
+    (:func:`cgs.viz.compare.pick_target`).
     """
     import numpy as np
 
@@ -286,7 +288,12 @@ def picture(root: Path, path: Path) -> Path:
         j["model"]: list(csv.DictReader((Path(j["run"]) / "per_target.csv").open())) for j in jobs
     }
     shares = {int(r["target"]): float(r["share"]) for rows in per_target.values() for r in rows}
-    index = pick_target([d["target"] for d in done.values()], shares)
+    held: dict[int, list[float]] = {}
+    for d in done.values():
+        for t_id in np.unique(d["target"]):
+            held.setdefault(int(t_id), []).append(float(d["success"][d["target"] == t_id].mean()))
+    success = {t_id: float(np.mean(v)) for t_id, v in held.items()}
+    index = pick_target([d["target"] for d in done.values()], shares, success)
     store = CongStore(jobs[0]["store"], split="all")
     t = load_target(store, index, "constrained", 0.02)
     panels = []

@@ -113,3 +113,17 @@ def test_html_is_self_contained(scene: dict[str, np.ndarray], tmp_path: Path) ->
     assert not re.search(r"<script[^>]+src=[\"']https?:", html)
     blob = re.search(r"[A-Za-z0-9+/]{1000,}={0,2}", html)
     assert blob is not None and base64.b64decode(blob.group(0))[:4] == b"glTF"
+
+
+def test_the_picture_shows_a_median_small_area_not_the_hardest() -> None:
+    from cgs.viz.compare import pick_target
+
+    shares = {0: 0.02, 1: 0.08, 2: 0.12, 3: 0.2, 4: 0.6, 5: 0.25}
+    success = {0: 0.5, 1: 0.0, 2: 0.9, 3: 0.4, 4: 0.7, 5: 0.6}
+    executed = [np.arange(6), np.array([1, 2, 3, 4, 5])]  # target 0 only one sampler executed
+    # In the 5-30 % range: 1 (0.0), 3 (0.4), 5 (0.6), 2 (0.9): the lower median is target 3.
+    assert pick_target(executed, shares, success) == 3
+    assert pick_target(executed, shares) == 1  # without successes: the smallest in the range
+    assert pick_target([np.array([4])], shares, success) == 4  # nothing in range: what there is
+    with pytest.raises(ValueError, match="every sampler"):
+        pick_target([np.array([1]), np.array([2])], shares, success)

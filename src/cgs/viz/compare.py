@@ -38,15 +38,26 @@ class Panel:
 
 
 def pick_target(
-    targets: Sequence[np.ndarray], shares: dict[int, float], min_share: float = 0.05
+    targets: Sequence[np.ndarray],
+    shares: dict[int, float],
+    success: dict[int, float] | None = None,
+    min_share: float = 0.05,
+    max_share: float = 0.3,
 ) -> int:
-    """The target every sampler executed grasps on whose area is the smallest above
-    ``min_share`` of the cloud (a small area shows what constrained sampling is for).
+    """The target a comparison picture shows: a typical small area, not the hardest one.
+
+    The rule: among the targets every sampler executed grasps on whose area covers
+    ``min_share`` to ``max_share`` of the cloud (small enough that the constraint matters, big
+    enough to see; all common targets above ``min_share`` when none is in the range, then all
+    common targets), the one whose success (mean over the samplers of the share of executed
+    grasps held) is the median, the lower median for an even count; ties by the smaller area.
+    Without ``success``, the smallest area in the range.
 
     Args:
         targets: per sampler, the target indices it executed grasps on.
         shares: target index -> the area's share of the cloud.
-        min_share: smallest share considered (tiny areas draw as a few dots).
+        success: target index -> mean success over the samplers, or None.
+        min_share, max_share: the range of area shares considered.
 
     Raises:
         ValueError: no target was executed by every sampler.
@@ -54,8 +65,12 @@ def pick_target(
     common = set.intersection(*(set(np.asarray(t).tolist()) for t in targets)) if targets else set()
     if not common:
         raise ValueError("targets: expected a target executed by every sampler, found none")
-    ranked = sorted(common, key=lambda i: (shares.get(i, 1.0) < min_share, shares.get(i, 1.0), i))
-    return int(ranked[0])
+    pool = [i for i in common if min_share <= shares.get(i, 1.0) <= max_share]
+    pool = pool or [i for i in common if shares.get(i, 1.0) >= min_share] or sorted(common)
+    if success is None:
+        return int(min(pool, key=lambda i: (shares.get(i, 1.0), i)))
+    ranked = sorted(pool, key=lambda i: (success.get(i, 0.0), shares.get(i, 1.0), i))
+    return int(ranked[(len(ranked) - 1) // 2])
 
 
 def draw_comparison_png(
