@@ -16,7 +16,7 @@ job() {  # name sampler collision_check
   [ -f "$OUT/$1/metrics.json" ] && return
   "$PY" -m cgs.benchmark sampler="$2" sampler.checkpoint="src/cgs/pretrained/$2.ckpt" \
     sampler.evaluator="$OLD/evaluator.ckpt" sampler.collision_check="$3" \
-    mode=constrained budget=100 progress=false hydra.run.dir="$OUT/$1"
+    mode=constrained budget=100 benchmark.random_k=0 progress=false hydra.run.dir="$OUT/$1"
   rm -f "$OUT/$1/executed.npz" "$OUT/$1/benchmark.png"
 }
 job vcgs_evalold_paper vcgs false
