@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from cgs.geometry import check_cloud
+from cgs.io._files import input_file
 
 __all__ = ["CLOUD_SUFFIXES", "MAX_SCENE_EXTENT_M", "read_cloud"]
 
@@ -49,12 +50,7 @@ def read_cloud(
         ValueError: missing, unreadable or empty file, an unknown ending, a wrong array shape,
             NaN in an unorganised cloud, too few points, or a scale far off metres.
     """
-    p = Path(path)
-    name = f"input {p}"
-    if not p.is_file():
-        raise ValueError(f"{name}: no such file")
-    if p.stat().st_size == 0:
-        raise ValueError(f"{name}: the file is empty")
+    p, name = input_file(path, "input", nonempty=True)
     suffix = p.suffix.lower()
     if suffix not in CLOUD_SUFFIXES:
         raise ValueError(

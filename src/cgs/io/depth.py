@@ -20,6 +20,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from cgs.io._files import input_file
+
 __all__ = [
     "DEPTH_SUFFIXES",
     "Intrinsics",
@@ -126,10 +128,7 @@ def read_intrinsics(path: str | Path) -> Intrinsics:
     Raises:
         ValueError: missing or unreadable file, or none of the forms above.
     """
-    p = Path(path)
-    name = f"intrinsics {p}"
-    if not p.is_file():
-        raise ValueError(f"{name}: no such file")
+    p, name = input_file(path, "intrinsics")
     try:
         text = p.read_text()
         data = json.loads(text) if p.suffix.lower() == ".json" else yaml.safe_load(text)
@@ -197,12 +196,7 @@ def read_depth(path: str | Path, depth_scale: float | None = None) -> np.ndarray
             (millimetres read as metres), under :data:`MIN_DEPTH_M` from the lens or all within
             :data:`MIN_DEPTH_SPAN_M` of one depth (metres stored as integers, read as mm).
     """
-    p = Path(path)
-    name = f"depth image {p}"
-    if not p.is_file():
-        raise ValueError(f"{name}: no such file")
-    if p.stat().st_size == 0:
-        raise ValueError(f"{name}: the file is empty")
+    p, name = input_file(path, "depth image", nonempty=True)
     suffix = p.suffix.lower()
     if suffix not in DEPTH_SUFFIXES:
         raise ValueError(
@@ -297,10 +291,7 @@ def read_image_mask(path: str | Path, shape: tuple[int, int], name: str) -> np.n
     Returns:
         (H, W) bool.
     """
-    p = Path(path)
-    label = f"{name} {p}"
-    if not p.is_file():
-        raise ValueError(f"{label}: no such file")
+    p, label = input_file(path, name)
     try:
         if p.suffix.lower() == ".npy":
             m = np.load(p, allow_pickle=False)

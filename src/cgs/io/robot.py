@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from cgs.geometry import check_rigid
+from cgs.io._files import input_file
 
 __all__ = ["T_GRASP_PANDA_HAND", "read_pose", "to_base", "to_panda_hand"]
 
@@ -31,10 +32,7 @@ def read_pose(path: str | Path, name: str = "camera.pose") -> np.ndarray:
     Raises:
         ValueError: missing or unreadable file, not 4x4, or not a rigid transform.
     """
-    p = Path(path)
-    label = f"{name} {p}"
-    if not p.is_file():
-        raise ValueError(f"{label}: no such file")
+    p, label = input_file(path, name)
     try:
         if p.suffix.lower() == ".npy":
             T = np.load(p, allow_pickle=False)

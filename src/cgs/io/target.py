@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cgs.io._files import input_file
+
 __all__ = ["TARGET_KINDS", "TargetSpec", "target_mask"]
 
 TARGET_KINDS = ("all", "sphere", "pixel", "box", "indices", "mask")
@@ -205,9 +207,7 @@ def _pixel_point(
 
 
 def _read_indices(file: str | None) -> np.ndarray:
-    p = Path(str(file))
-    if not p.is_file():
-        raise ValueError(f"target indices file {p}: no such file")
+    p, _ = input_file(str(file), "target indices file")
     try:
         if p.suffix.lower() == ".npy":
             return np.asarray(np.load(p, allow_pickle=False))
@@ -221,8 +221,7 @@ def _mask_from_file(
 ) -> np.ndarray:
     from cgs.io.depth import read_image_mask
 
-    if not p.is_file():
-        raise ValueError(f"target mask {p}: no such file")
+    input_file(p, "target mask")
     if p.suffix.lower() == ".npy":
         try:
             m = np.load(p, allow_pickle=False)
