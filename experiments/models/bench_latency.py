@@ -18,24 +18,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import time
-from pathlib import Path
 
 import numpy as np
 import torch
-import yaml
+from benchkit import median_seconds, model_kwargs
 
 import cgs
 from cgs.models import GraspCVAEModule, GraspEvaluatorModule
-
-CONF = Path(cgs.__file__).resolve().parent / "conf" / "model"
-
-
-def model_kwargs(name: str, arch: str) -> dict:
-    """The keyword arguments of ``conf/model/<name>.yaml`` with ``arch`` set."""
-    d = yaml.safe_load((CONF / f"{name}.yaml").read_text())
-    d = {k: v for k, v in d.items() if not k.startswith("_")}
-    return d | {"arch": arch}
 
 
 def cloud(n: int = 1024, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -52,14 +41,13 @@ def cloud(n: int = 1024, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
 def median_time(
     sampler: cgs.GraspSampler, pts: np.ndarray, mask: np.ndarray, n: int, r: int, refine: int = 0
 ) -> float:
-    sampler.sample(pts, mask, n=n, seed=0, refine=refine)  # warm-up
-    ts = []
-    for i in range(r):
-        t = time.perf_counter()
-        g = sampler.sample(pts, mask, n=n, seed=i + 1, refine=refine)
-        ts.append(time.perf_counter() - t)
+    seeds = iter(range(r + 1))  # the warm-up samples with seed 0, timed run i with seed i + 1
+
+    def run() -> None:
+        g = sampler.sample(pts, mask, n=n, seed=next(seeds), refine=refine)
         assert len(g) == n
-    return float(np.median(ts))
+
+    return median_seconds(run, r)
 
 
 def main() -> None:

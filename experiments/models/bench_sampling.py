@@ -24,26 +24,12 @@ import argparse
 import json
 import os
 import platform
-import statistics
-import time
-from collections.abc import Callable
 
 import torch
+from benchkit import median_seconds as timeit
 
 from cgs.geometry import random_rotations, rt_to_matrix
 from cgs.models import GraspCVAEModule, GraspEvaluatorModule
-
-
-def timeit(fn: Callable[[], object], repeats: int, warmup: int = 1) -> float:
-    """Median wall time of ``fn`` in seconds over ``repeats`` runs after ``warmup`` runs."""
-    for _ in range(warmup):
-        fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def cloud(n: int, seed: int = 0) -> torch.Tensor:

@@ -11,23 +11,12 @@ from __future__ import annotations
 
 import json
 import os
-import time
 
-import numpy as np
 import torch
-from bench_latency import cloud, model_kwargs
+from bench_latency import cloud
+from benchkit import median_seconds, model_kwargs
 
 from cgs.models import GraspCVAEModule, GraspEvaluatorModule
-
-
-def median(fn, r: int = 5) -> float:
-    fn()
-    ts = []
-    for _ in range(r):
-        t = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t)
-    return float(np.median(ts))
 
 
 @torch.inference_mode()
@@ -43,8 +32,8 @@ def main() -> None:
         m = GraspCVAEModule(**model_kwargs("vcgs", "fast") | {"attention": att}).eval()
         code, cen = m.net.encode_cloud(x, f)
         z = torch.randn(1, 1000, 2)
-        tb = median(lambda m=m: m.net.encode_cloud(x, f))
-        td = median(lambda m=m, code=code, cen=cen, z=z: m.net.decode(code, cen, z))
+        tb = median_seconds(lambda m=m: m.net.encode_cloud(x, f), 5)
+        td = median_seconds(lambda m=m, code=code, cen=cen, z=z: m.net.decode(code, cen, z), 5)
         name = f"vcgs decoder, attention={att}"
         n = sum(p.numel() for p in m.parameters())
         res[name] = {"params": n, "backbone_s": tb, "per_1000_s": td}
@@ -53,8 +42,8 @@ def main() -> None:
     for local in (True, False):
         e = GraspEvaluatorModule(**model_kwargs("evaluator", "fast") | {"local": local}).eval()
         enc, cen = e.net.encode_cloud(x)
-        tb = median(lambda e=e: e.net.encode_cloud(x))
-        ts = median(lambda e=e, enc=enc, cen=cen: e.net.score_encoded(enc, cen, grasps))
+        tb = median_seconds(lambda e=e: e.net.encode_cloud(x), 5)
+        ts = median_seconds(lambda e=e, enc=enc, cen=cen: e.net.score_encoded(enc, cen, grasps), 5)
         name = f"evaluator, local={local}"
         n = sum(p.numel() for p in e.parameters())
         res[name] = {"params": n, "backbone_s": tb, "per_1000_s": ts}

@@ -22,7 +22,7 @@ from pathlib import Path
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "models"))
-from bench_latency import model_kwargs
+from benchkit import model_kwargs
 
 from cgs.geometry import random_rotations, rt_to_matrix
 from cgs.models import GraspCVAEModule, GraspEvaluatorModule
