@@ -17,6 +17,7 @@ from torch import nn
 
 __all__ = [
     "center_cloud",
+    "center_grasps",
     "check_cloud_batch",
     "eval_mode",
     "one_cloud",
@@ -68,6 +69,22 @@ def center_cloud(points: torch.Tensor, enabled: bool = True) -> tuple[torch.Tens
         return points, points.new_zeros(points.shape[0], 1, 3)
     centroid = points.mean(dim=1, keepdim=True)
     return points - centroid, centroid
+
+
+def center_grasps(grasps: torch.Tensor, centroid: torch.Tensor) -> torch.Tensor:
+    """Grasps moved into the network frame: their translations minus their cloud's centroid.
+
+    Args:
+        grasps: (B, 4, 4) or (B, G, 4, 4) grasp poses, frame F.
+        centroid: (B, 1, 3) centroids from :func:`center_cloud` (zeros leave the grasps as
+            they are).
+
+    Returns:
+        A new tensor shaped like ``grasps``, in ``centroid``'s dtype, network frame.
+    """
+    g = grasps.to(centroid.dtype).clone()
+    g[..., :3, 3] = g[..., :3, 3] - (centroid if g.ndim == 4 else centroid[:, 0])
+    return g
 
 
 def prepare_cloud(

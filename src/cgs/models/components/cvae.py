@@ -21,7 +21,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from cgs.geometry import control_points, matrix_to_pose7, quaternion_to_matrix, rt_to_matrix
-from cgs.models.components.common import eval_mode, one_cloud, prepare_cloud
+from cgs.models.components.common import center_grasps, eval_mode, one_cloud, prepare_cloud
 from cgs.models.components.pointnet2 import (
     DEFAULT_FC_DIMS,
     DEFAULT_SA_MLPS,
@@ -391,8 +391,7 @@ class GraspCVAE(CVAEBase):
             raise ValueError(
                 f"grasps: expected shape ({points.shape[0]}, 4, 4), got {tuple(grasps.shape)}"
             )
-        g = grasps.to(pc.dtype).clone()
-        g[:, :3, 3] = g[:, :3, 3] - centroid[:, 0]
+        g = center_grasps(grasps, centroid)
         code = encode_grasps(g, self.grasp_encoding).to(pc.dtype)  # (B, D)
         b, n, _ = pc.shape
         per_point = torch.cat([feats, code[:, None, :].expand(b, n, code.shape[-1])], dim=-1)

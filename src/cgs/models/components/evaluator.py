@@ -17,7 +17,12 @@ import torch.nn.functional as F
 from torch import nn
 
 from cgs.geometry import control_points
-from cgs.models.components.common import center_cloud, eval_mode, one_cloud_and_grasps
+from cgs.models.components.common import (
+    center_cloud,
+    center_grasps,
+    eval_mode,
+    one_cloud_and_grasps,
+)
 from cgs.models.components.pointnet2 import (
     DEFAULT_FC_DIMS,
     DEFAULT_SA_MLPS,
@@ -140,11 +145,8 @@ class GraspEvaluator(EvaluatorBase):
         if points.ndim != 3 or points.shape[-1] != 3:
             raise ValueError(f"points: expected shape (B, N, 3), got {tuple(points.shape)}")
         points = points.to(self.head.weight.dtype)
-        grasps = grasps.to(points.dtype)
-        if self.center_input:
-            points, centroid = center_cloud(points)
-            grasps = grasps.clone()
-            grasps[:, :3, 3] = grasps[:, :3, 3] - centroid[:, 0]
+        points, centroid = center_cloud(points, self.center_input)
+        grasps = center_grasps(grasps, centroid)
         xyz, flags = evaluator_input(points, grasps, self.gripper)
         return self.head(self.backbone(xyz, flags))[:, 0].to(points.dtype)
 

@@ -36,7 +36,13 @@ import torch.nn.functional as F
 from torch import nn
 
 from cgs.geometry import get_gripper, quaternion_to_matrix, rt_to_matrix
-from cgs.models.components.common import center_cloud, eval_mode, one_cloud, one_cloud_and_grasps
+from cgs.models.components.common import (
+    center_cloud,
+    center_grasps,
+    eval_mode,
+    one_cloud,
+    one_cloud_and_grasps,
+)
 from cgs.models.components.cvae import (
     GRASP_ENCODINGS,
     CVAEBase,
@@ -330,8 +336,7 @@ class OnePassCVAE(CVAEBase):
         if grasps.ndim != 4 or grasps.shape[0] != b or grasps.shape[-2:] != (4, 4):
             raise ValueError(f"grasps: expected shape ({b}, G, 4, 4), got {tuple(grasps.shape)}")
         gsz = grasps.shape[1]
-        g = grasps.to(centroid.dtype).clone()
-        g[..., :3, 3] = g[..., :3, 3] - centroid
+        g = center_grasps(grasps, centroid)
         enc = encode_grasps(g.reshape(b * gsz, 4, 4), self.grasp_encoding).reshape(b, gsz, -1)
         enc = enc.to(centroid.dtype)
         if self.grasp_encoding == "mat16":
