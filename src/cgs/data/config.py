@@ -17,6 +17,7 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 __all__ = [
     "MODES",
     "SPLITS",
+    "TABLETOP_FIELDS",
     "AcronymObjectsConfig",
     "BuiltinObjectsConfig",
     "CongConfig",
@@ -172,6 +173,16 @@ class ProceduralObjectsConfig:
         _non_negative("objects", seed=self.seed, density=self.density)
 
 
+TABLETOP_FIELDS = (
+    "tabletop_views",
+    "tabletop_distance",
+    "tabletop_elevation_deg",
+    "table_size",
+    "table_removal",
+)
+"""The :class:`RenderConfig` fields of tabletop views: left out of the config hash when
+``tabletop_views`` is 0, so stores made before they existed keep their hash."""
+
 ObjectsConfig = (
     BuiltinObjectsConfig | AcronymObjectsConfig | MeshDirObjectsConfig | ProceduralObjectsConfig
 )
@@ -312,6 +323,18 @@ class RenderConfig:
             object's bounding sphere exactly fills the vertical field of view.
         noise_std: standard deviation of Gaussian depth noise along each ray, metres (0: none).
         min_hits: views with fewer ray hits than this are redrawn (up to 10 times).
+        tabletop_views: tabletop views rendered per object in addition to the ``views`` free
+            ones (stored after them): the object rests in a stable pose on a table, the camera
+            looks down at it and the table's points are removed (:mod:`cgs.data.tabletop`);
+            positives whose open gripper reaches below the table are not positives of those
+            views. 0 (the default) renders none and leaves the config hash as it was.
+        tabletop_distance: (min, max) camera distance from the object's centre on tabletop
+            views, metres (uniform).
+        tabletop_elevation_deg: (min, max) angle of the camera's line of sight above the table
+            plane on tabletop views, degrees (uniform).
+        table_size: side of the square table patch rendered under the object, metres.
+        table_removal: table points are removed as a user's pipeline does: every point less
+            than this above the (known) table plane, or below it, is dropped, metres.
     """
 
     views: int = 100
@@ -322,8 +345,27 @@ class RenderConfig:
     distance_factor: list[float] = field(default_factory=lambda: [1.05, 1.4])
     noise_std: float = 0.0
     min_hits: int = 256
+    tabletop_views: int = 0
+    tabletop_distance: list[float] = field(default_factory=lambda: [0.4, 1.0])
+    tabletop_elevation_deg: list[float] = field(default_factory=lambda: [20.0, 70.0])
+    table_size: float = 0.6
+    table_removal: float = 0.01
 
     def __post_init__(self) -> None:
+        _non_negative("render", tabletop_views=self.tabletop_views)
+        _positive("render", table_size=self.table_size)
+        _positive("render", table_removal=self.table_removal)
+        td = self.tabletop_distance
+        if len(td) != 2 or not 0 < td[0] <= td[1]:
+            raise ValueError(
+                f"render.tabletop_distance: expected [min, max] metres with 0 < min <= max, got {td}"
+            )
+        el = self.tabletop_elevation_deg
+        if len(el) != 2 or not 0 < el[0] <= el[1] < 90:
+            raise ValueError(
+                "render.tabletop_elevation_deg: expected [min, max] degrees with "
+                f"0 < min <= max < 90, got {el}"
+            )
         _positive(
             "render",
             views=self.views,

@@ -17,7 +17,9 @@ key              shape, dtype          meaning
                                        (B, 4, 4) when G = 1): positives on the area (vcgs,
                                        tai), positives of the object (graspnet), or the
                                        grasps to score (evaluator)
-``label``        (B, G) float32        evaluator only: 1 success, 0 failure ((B,) for G = 1)
+``label``        (B, G) float32        evaluator only: 1 success, 0 failure ((B,) for G = 1;
+                                       0 on a tabletop view where the open gripper reaches
+                                       below the table)
 ``kind``         (B, G) int64          evaluator only: 0 positive, 1 hard negative, 2 sim
                                        negative, 3 a sampler's own grasp (on-policy,
                                        ``onpolicy_path``) ((B,) for G = 1)
@@ -48,6 +50,7 @@ from torch.utils.data import ConcatDataset, DataLoader, Dataset
 from cgs.data.config import DataConfig
 from cgs.data.grasps import SOURCE_PERTURBED
 from cgs.data.store import CongStore
+from cgs.data.tabletop import crosses_plane
 
 __all__ = ["CongDataModule", "CongDataset"]
 
@@ -170,7 +173,8 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
             grasps = ex["grasps"][self._pick(gen, len(ex["grasps"]))]
         elif self.mode == "graspnet":
             g = self.store.object_grasps(obj)
-            pos = np.flatnonzero(g["success"])
+            valid = self.store.view_valid(ex["view_id"])  # tabletop views: above the table
+            pos = np.flatnonzero(g["success"] if valid is None else g["success"] & valid)
             grasps = T @ g["pose"][pos[self._pick(gen, len(pos))]]
         else:
             cats = self._categories(obj)
@@ -187,6 +191,9 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
                 a = self.onpolicy.arrays
                 pose[own], label[own] = a["pose"][idx[own]], a["success"][idx[own]]
             grasps = T @ pose
+            plane = self.store.view_plane(ex["view_id"])
+            if plane is not None:  # a tabletop view: a grasp reaching below the table fails
+                label[crosses_plane(grasps, plane, self.store.gripper)] = 0.0
             out["label"] = torch.from_numpy(label)
             out["kind"] = torch.from_numpy(kinds.astype(np.int64))
         view_points, view_mask = points, mask

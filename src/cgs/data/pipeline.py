@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
-from cgs.data.config import GenerateConfig
+from cgs.data.config import TABLETOP_FIELDS, GenerateConfig
 from cgs.data.cong import target_areas
 from cgs.data.grasps import (
     OUTCOME_COLLISION,
@@ -54,6 +54,7 @@ from cgs.data.record import (
 from cgs.data.render import render_views
 from cgs.data.split import assign_splits
 from cgs.data.store import SHARDS_MARKER, CongStoreWriter, prepare_out_folder
+from cgs.data.tabletop import crosses_plane, render_tabletop_views
 from cgs.data.verify import merge_problems, pending_repair, repair_store, scan_chunks
 from cgs.geometry import center_points, check_cloud
 
@@ -88,6 +89,9 @@ def config_hash(cfg: GenerateConfig) -> str:
     if (d.get("sim") or {}).get("finger_shape") == "box":  # ditto: the default finger shape
         d["sim"].pop("finger_shape")
     d["label"].pop("workers", None)
+    if not cfg.render.tabletop_views:  # stores made before tabletop views keep their hash
+        for k in TABLETOP_FIELDS:
+            d["render"].pop(k, None)
     if cfg.label.method == "sim" and d["objects"].get("kind") in ("mesh_dir", "procedural"):
         from cgs.sim.objects import MESH_DECOMPOSITION
 
@@ -221,6 +225,13 @@ def process_object(
         )
     t = time.perf_counter()
     points, T, hits = render_views(asset.mesh, cfg.render, rng)
+    planes: np.ndarray | None = None
+    if cfg.render.tabletop_views:
+        tp, tT, th, tplane = render_tabletop_views(asset.mesh, cfg.render, rng, asset.name)
+        points, T = np.concatenate([points, tp]), np.concatenate([T, tT])
+        hits = np.concatenate([hits, th])
+        planes = np.concatenate([np.full((cfg.render.views, 4), np.nan), tplane])
+        planes = planes.astype(np.float32)
     timings["render"] = time.perf_counter() - t
     t = time.perf_counter()
     diag = asset.bbox_diagonal
@@ -228,8 +239,18 @@ def process_object(
     centres_obj = np.asarray(center_points(grasps.poses[positives].astype(np.float64), cfg.gripper))
     ex_view, ex_query, ex_radius, ex_mask, ex_lists = [], [], [], [], []
     dropped = 0
+    table_pos = table_removed = 0
     for v in range(len(points)):
-        centres_cam = centres_obj @ T[v, :3, :3].T.astype(np.float64) + T[v, :3, 3]
+        view_pos, view_centres = positives, centres_obj
+        if planes is not None and np.isfinite(planes[v]).all():
+            # A tabletop view: grasps whose open gripper reaches below the table are no
+            # positives of it (the object's labels stay as they are for its other views).
+            poses_cam = T[v].astype(np.float64) @ grasps.poses[positives].astype(np.float64)
+            above = ~crosses_plane(poses_cam, planes[v], cfg.gripper)
+            view_pos, view_centres = positives[above], centres_obj[above]
+            table_pos += len(positives)
+            table_removed += int((~above).sum())
+        centres_cam = view_centres @ T[v, :3, :3].T.astype(np.float64) + T[v, :3, 3]
         va = target_areas(
             points[v], centres_cam, cfg.cong.num_queries, rmax, cfg.cong.d, rng, cfg.cong.drop_empty
         )
@@ -238,7 +259,7 @@ def process_object(
         ex_query.append(va.query.astype(np.int32))
         ex_radius.append(va.radius)
         ex_mask.append(np.packbits(va.mask, axis=1, bitorder="little"))
-        ex_lists += [positives[g] for g in va.grasps]
+        ex_lists += [view_pos[g] for g in va.grasps]
     counts = np.array([len(x) for x in ex_lists], np.int64)
     nb = cfg.render.num_points // 8
     rec = ObjectRecord(
@@ -262,6 +283,7 @@ def process_object(
         ex_grasp_offsets=np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
         ex_grasps=np.concatenate(ex_lists).astype(np.int32) if ex_lists else np.zeros(0, np.int32),
         parts_json=json.dumps([dataclasses.asdict(p) for p in asset.parts]) if asset.parts else "",
+        view_plane=planes,
     )
     timings["cong"] = time.perf_counter() - t
     rec.stats = {
@@ -275,6 +297,12 @@ def process_object(
         "dropped_areas": dropped,
         "grasps_per_area": counts.tolist(),
     }
+    if planes is not None:
+        rec.stats |= {
+            "tabletop_views": int(np.isfinite(planes).all(axis=1).sum()),
+            "tabletop_positives": table_pos,
+            "tabletop_positives_removed": table_removed,
+        }
     rec.validate(cfg.render.num_points)
     return rec
 
@@ -372,7 +400,8 @@ def generate(
     prepare_out_folder(out, overwrite=cfg.overwrite)
     repaired: list[str] = []
     if cfg.merge:
-        w = CongStoreWriter(out, cfg.render.num_points, cfg.store, attrs)
+        optional = ("views/plane",) if cfg.render.tabletop_views else ()
+        w = CongStoreWriter(out, cfg.render.num_points, cfg.store, attrs, optional=optional)
         writer: CongStoreWriter | None = w
         first = w.next_object
         if cfg.verify and w.counts["objects"]:
@@ -628,6 +657,16 @@ def _summary(
         for k, v in s.get("timings", {}).items():
             stage[k] = stage.get(k, 0.0) + float(v)
     stage["write"] += merge_seconds
+    table_pos = sum(int(s.get("tabletop_positives", 0)) for s in stats)
+    table_removed = sum(int(s.get("tabletop_positives_removed", 0)) for s in stats)
+    tabletop = (
+        {
+            "tabletop_views": int(sum(int(s.get("tabletop_views", 0)) for s in stats)),
+            "tabletop_positives_removed_share": table_removed / table_pos if table_pos else 0.0,
+        }
+        if cfg.render.tabletop_views
+        else {}
+    )
     return {
         "out": str(cfg.out),
         "objects_total": len(names),
@@ -655,4 +694,5 @@ def _summary(
         else 0.0,
         "label_method": _label_method(cfg),
         "workers": cfg.workers,
+        **tabletop,
     }

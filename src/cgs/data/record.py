@@ -55,6 +55,9 @@ class ObjectRecord:
         ex_grasp_offsets: (E + 1,) int64 offsets into ``ex_grasps``.
         ex_grasps: (P,) int32 local indices of the positive grasps on each area.
         parts_json: JSON list of the simulator primitives (builtin objects), else "".
+        view_plane: (V, 4) float32 table plane ``[a, b, c, d]`` of each view, camera frame
+            (NaN rows: free views), or None for an object with no tabletop view
+            (:mod:`cgs.data.tabletop`).
         stats: timings and counters (not stored in the Zarr arrays).
     """
 
@@ -76,6 +79,7 @@ class ObjectRecord:
     ex_grasp_offsets: np.ndarray
     ex_grasps: np.ndarray
     parts_json: str = ""
+    view_plane: np.ndarray | None = None
     stats: dict[str, Any] = field(default_factory=dict)
 
     ARRAYS = (
@@ -93,6 +97,7 @@ class ObjectRecord:
         "ex_grasp_offsets",
         "ex_grasps",
     )
+    OPTIONAL_ARRAYS = ("view_plane",)
 
     @property
     def num_examples(self) -> int:
@@ -142,6 +147,10 @@ class ObjectRecord:
             ),
             (e == 0 or bool(self.grasp_success[self.ex_grasps].all()), "ex_grasps are positives"),
             (
+                self.view_plane is None or self.view_plane.shape == (v, 4),
+                "view_plane (V, 4)",
+            ),
+            (
                 bool(np.isfinite(self.view_points).all())
                 and bool(np.isfinite(self.grasp_pose).all()),
                 "finite values",
@@ -184,7 +193,9 @@ def write_shard(shard_dir: Path, rec: ObjectRecord, config_hash: str) -> Path:
     data, manifest, skip = shard_paths(shard_dir, rec.index)
     tmp = data.with_name(data.stem + ".tmp.npz")
     with tmp.open("wb") as f:
-        np.savez(f, **{k: getattr(rec, k) for k in ObjectRecord.ARRAYS})
+        optional = {k: getattr(rec, k) for k in ObjectRecord.OPTIONAL_ARRAYS}
+        arrays = {k: getattr(rec, k) for k in ObjectRecord.ARRAYS}
+        np.savez(f, **arrays, **{k: a for k, a in optional.items() if a is not None})
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, data)
@@ -223,6 +234,7 @@ def read_shard(
     try:
         with np.load(data) as z:
             arrays = {k: z[k] for k in ObjectRecord.ARRAYS}
+            arrays |= {k: z[k] for k in ObjectRecord.OPTIONAL_ARRAYS if k in z.files}
     except Exception as e:  # a broken zip raises several kinds
         raise ShardError(f"shard {index}: cannot read {data}: {type(e).__name__}: {e}") from None
     names = {f.name for f in fields(ObjectRecord)}

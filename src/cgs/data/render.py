@@ -7,7 +7,8 @@ sphere fills ``1 / distance_factor`` of the vertical field of view; ``T_cam_obj`
 coordinates to camera coordinates. One ray per pixel is cast (trimesh, with embree when
 ``embreex`` is installed), the first hits form the depth image's cloud, optional Gaussian noise
 moves each point along its ray, and ``num_points`` hits are kept uniformly at random (with
-repetition only if the view has fewer hits).
+repetition only if the view has fewer hits). Tabletop views (the object on a table, the camera
+above it) are rendered by :mod:`cgs.data.tabletop` with the same rays.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import trimesh
 from cgs.data.config import RenderConfig
 from cgs.geometry import random_rotations
 
-__all__ = ["camera_rays", "render_view", "render_views"]
+__all__ = ["camera_rays", "first_hits", "render_view", "render_views"]
 
 
 def camera_rays(width: int, height: int, fov_deg: float) -> np.ndarray:
@@ -29,6 +30,29 @@ def camera_rays(width: int, height: int, fov_deg: float) -> np.ndarray:
     uu, vv = np.meshgrid(u, v)
     d = np.stack([uu / f, vv / f, np.ones_like(uu)], axis=-1).reshape(-1, 3)
     return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def first_hits(
+    mesh: trimesh.Trimesh, T_cam_obj: np.ndarray, rays_cam: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The first hit of each camera ray on the mesh placed at ``T_cam_obj`` (no noise).
+
+    Args:
+        mesh: object surface, object frame.
+        T_cam_obj: (4, 4) object pose in the camera frame.
+        rays_cam: (R, 3) unit ray directions, camera frame (from :func:`camera_rays`).
+
+    Returns:
+        points: (M, 3) float64 hit points, camera frame (M <= R).
+        ray_idx: (M,) int index of the ray of each hit.
+    """
+    R, t = T_cam_obj[:3, :3], T_cam_obj[:3, 3]
+    # Cast in the object frame so the mesh's ray accelerator is built once per object.
+    origin_obj = -R.T @ t
+    dirs_obj = rays_cam @ R
+    origins = np.broadcast_to(origin_obj, dirs_obj.shape)
+    loc, ray_idx, _ = mesh.ray.intersects_location(origins, dirs_obj, multiple_hits=False)
+    return loc @ R.T + t, ray_idx
 
 
 def render_view(
@@ -50,13 +74,7 @@ def render_view(
     Returns:
         (M, 3) float64 hit points, camera frame (M <= R).
     """
-    R, t = T_cam_obj[:3, :3], T_cam_obj[:3, 3]
-    # Cast in the object frame so the mesh's ray accelerator is built once per object.
-    origin_obj = -R.T @ t
-    dirs_obj = rays_cam @ R
-    origins = np.broadcast_to(origin_obj, dirs_obj.shape)
-    loc, ray_idx, _ = mesh.ray.intersects_location(origins, dirs_obj, multiple_hits=False)
-    pts = loc @ R.T + t
+    pts, ray_idx = first_hits(mesh, T_cam_obj, rays_cam)
     if noise_std > 0 and len(pts):
         pts = pts + rays_cam[ray_idx] * rng.normal(0.0, noise_std, (len(pts), 1))
     return pts

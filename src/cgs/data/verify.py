@@ -29,6 +29,7 @@ from tqdm.auto import tqdm
 
 from cgs.data.record import ObjectRecord
 from cgs.data.store import (
+    OPTIONAL_ARRAYS,
     REPAIR_PENDING,
     ChunkProblem,
     CongStoreWriter,
@@ -38,6 +39,7 @@ from cgs.data.store import (
     array_names,
     missing_chunks,
     objects_of_rows,
+    optional_arrays,
     read_store_attrs,
 )
 
@@ -141,8 +143,9 @@ def scan_chunks(
         (problems, chunks decoded).
     """
     path = Path(path)
-    names = list(arrays) if arrays is not None else array_names()
-    problems = [p for p in missing_chunks(path, counts) if p.array in names]
+    optional = optional_arrays(read_store_attrs(path))
+    names = list(arrays) if arrays is not None else array_names(optional)
+    problems = [p for p in missing_chunks(path, counts, optional) if p.array in names]
     skip = {(p.array, p.chunk) for p in problems}
     if any(p.chunk < 0 for p in problems):  # an array without metadata cannot be opened
         names = [n for n in names if (n, -1) not in skip]
@@ -174,7 +177,7 @@ def scan_chunks(
             checked += len(todo)
             bar.update(c1 - c0)
     bar.close()
-    order = {n: i for i, n in enumerate(array_names())}
+    order = {n: i for i, n in enumerate(array_names(OPTIONAL_ARRAYS))}
     problems.sort(key=lambda p: (order.get(p.array, 99), p.chunk))
     return problems, checked
 
@@ -435,7 +438,7 @@ def merge_problems(*lists: list[ChunkProblem]) -> list[ChunkProblem]:
     for problems in lists:
         for p in problems:
             seen.setdefault((p.array, p.chunk), p)
-    order = {n: i for i, n in enumerate(array_names())}
+    order = {n: i for i, n in enumerate(array_names(OPTIONAL_ARRAYS))}
     return sorted(seen.values(), key=lambda p: (order.get(p.array, 99), p.chunk))
 
 

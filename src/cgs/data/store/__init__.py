@@ -25,6 +25,7 @@ Three modules, as LeRobot keeps its dataset writer apart from its reader:
 from cgs.data.store.layout import (
     FORMAT_NAME,
     FORMAT_VERSION,
+    OPTIONAL_ARRAYS,
     REPAIR_PENDING,
     SPLIT_CODES,
     STORE_ENTRIES,
@@ -38,6 +39,7 @@ from cgs.data.store.layout import (
     is_store,
     missing_chunks,
     objects_of_rows,
+    optional_arrays,
     read_store_attrs,
 )
 from cgs.data.store.reader import CongStore
@@ -52,6 +54,7 @@ from cgs.data.store.writer import (
 __all__ = [
     "FORMAT_NAME",
     "FORMAT_VERSION",
+    "OPTIONAL_ARRAYS",
     "REPAIR_PENDING",
     "SHARDS_MARKER",
     "SPLIT_CODES",
@@ -67,6 +70,7 @@ __all__ = [
     "is_store",
     "missing_chunks",
     "objects_of_rows",
+    "optional_arrays",
     "prepare_out_folder",
     "read_store_attrs",
     "remove_partial_files",

@@ -19,6 +19,7 @@ import numpy as np
 __all__ = [
     "FORMAT_NAME",
     "FORMAT_VERSION",
+    "OPTIONAL_ARRAYS",
     "REPAIR_PENDING",
     "SPLIT_CODES",
     "STORE_ENTRIES",
@@ -31,6 +32,7 @@ __all__ = [
     "is_store",
     "missing_chunks",
     "objects_of_rows",
+    "optional_arrays",
     "read_store_attrs",
 ]
 
@@ -68,6 +70,11 @@ REPAIR_PENDING = "repair_pending"
 
 SPLIT_CODES = {"train": 0, "val": 1, "test": 2}
 """``objects/split`` codes."""
+
+OPTIONAL_ARRAYS = ("views/plane",)
+"""Arrays only some stores hold, named by their root attribute ``optional_arrays``:
+``views/plane`` (the table plane of each view, stores with tabletop views). A store without
+the attribute (every store made before it existed) holds none of them."""
 
 
 class StoreFormatError(ValueError):
@@ -151,8 +158,24 @@ class _Spec:
     chunk_rows: str  # which StoreConfig field sets the chunk length
 
 
-def _specs(num_points: int) -> list[_Spec]:
+def optional_arrays(attrs: dict[str, Any]) -> tuple[str, ...]:
+    """The optional arrays (:data:`OPTIONAL_ARRAYS`) a store with root attributes ``attrs``
+    holds; an unknown name raises :class:`StoreFormatError`."""
+    names = tuple(attrs.get("optional_arrays") or ())
+    unknown = [n for n in names if n not in OPTIONAL_ARRAYS]
+    if unknown:
+        raise StoreFormatError(
+            f"root attribute optional_arrays: expected names among {list(OPTIONAL_ARRAYS)}, got "
+            f"{unknown} (a store written by a newer cgs: read it with the version named in "
+            "'code_version')"
+        )
+    return names
+
+
+def _specs(num_points: int, optional: tuple[str, ...] = ()) -> list[_Spec]:
+    """The arrays of a store: those every store holds, then the ``optional`` ones it holds."""
     nb = num_points // 8
+    extra = [_Spec("views/plane", (4,), "float32", "view_chunk")]
     return [
         _Spec("objects/name", (), "str", "example_chunk"),
         _Spec("objects/source", (), "str", "example_chunk"),
@@ -177,7 +200,7 @@ def _specs(num_points: int) -> list[_Spec]:
         _Spec("examples/mask", (nb,), "uint8", "example_chunk"),
         _Spec("examples/grasp_offsets", (), "int64", "grasp_chunk"),
         _Spec("examples/grasps", (), "int32", "grasp_chunk"),
-    ]
+    ] + [s for s in extra if s.name in optional]
 
 
 # Rows of each array as a function of the committed counts (offset arrays have one more).
@@ -196,9 +219,9 @@ def _rows(name: str, c: dict[str, int]) -> int:
     }[group]
 
 
-def array_names() -> list[str]:
-    """Names of the arrays of a CONG store, in layout order."""
-    return [s.name for s in _specs(8)]
+def array_names(optional: tuple[str, ...] = ()) -> list[str]:
+    """Names of the arrays of a CONG store holding the ``optional`` arrays, in layout order."""
+    return [s.name for s in _specs(8, optional)]
 
 
 def _chunk_len(path: Path, name: str) -> int:
@@ -207,17 +230,26 @@ def _chunk_len(path: Path, name: str) -> int:
     return int(meta["chunk_grid"]["configuration"]["chunk_shape"][0])
 
 
-def missing_chunks(path: str | Path, counts: dict[str, int]) -> list[ChunkProblem]:
+def missing_chunks(
+    path: str | Path, counts: dict[str, int], optional: tuple[str, ...] | None = None
+) -> list[ChunkProblem]:
     """Chunks a store with these committed ``counts`` must hold but does not (one folder
     listing per array, names only: cheap enough to run on every open). An empty or cut chunk
     file fails its checksum when it is read.
+
+    Args:
+        path: the store.
+        counts: its committed row counts.
+        optional: the optional arrays it holds (default: those its root attributes name).
 
     Returns:
         One :class:`ChunkProblem` per missing chunk file (or missing array: chunk -1).
     """
     path = Path(path)
+    if optional is None:
+        optional = optional_arrays(read_store_attrs(path))
     out: list[ChunkProblem] = []
-    for name in array_names():
+    for name in array_names(optional):
         rows = _rows(name, counts)
         try:
             ch = _chunk_len(path, name)

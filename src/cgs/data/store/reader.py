@@ -23,6 +23,7 @@ from cgs.data.store.layout import (
     chunk_problem_error,
     missing_chunks,
     objects_of_rows,
+    optional_arrays,
     read_store_attrs,
 )
 
@@ -59,6 +60,9 @@ class CongStore:
     - ``object_id`` int: object row in the store; ``object_name`` str.
     - ``view_id`` int, ``query_index`` int, ``radius`` float (metres).
     - ``T_cam_obj`` (4, 4) float32: object pose in the camera frame.
+
+    On a tabletop view (:meth:`view_plane` is not None) ``grasps`` holds only the positives
+    that stay above the table; :meth:`view_valid` says which grasps of the object's table do.
 
     Args:
         path: store folder.
@@ -102,16 +106,18 @@ class CongStore:
         self.in_memory = in_memory
         self.num_points = int(self.attrs["num_points"])
         self.counts = dict(self.attrs["counts"])
+        self.optional = optional_arrays(self.attrs)
+        self.gripper = str(self.attrs.get("gripper", "panda"))
         self._chunk: dict[str, int] = {}
         self.object_names: list[str] = []
         self._offsets: dict[str, np.ndarray] = {}
         self._pos_offsets: np.ndarray | None = None
-        missing = missing_chunks(self.path, self.counts)
+        missing = missing_chunks(self.path, self.counts, self.optional)
         o = self.counts["objects"]
         root: Any = zarr.open_group(str(self.path), mode="r")
         if missing:
             raise self._damage(missing, root)
-        arrays = {s.name: root[s.name] for s in _specs(self.num_points)}
+        arrays = {s.name: root[s.name] for s in _specs(self.num_points, self.optional)}
         self._chunk = {k: int(a.chunks[0]) for k, a in arrays.items()}
         self._a: dict[str, Any] = arrays
         # Per-object index arrays are tiny (O entries): keep them.
@@ -124,9 +130,15 @@ class CongStore:
             "examples": self.example_offsets,
         }
         self.object_names = [str(x) for x in self._read("objects/name", 0, o)]
+        # Table planes are 16 bytes per view (4.6 MB at paper scale): kept, like the offsets.
+        self._planes = (
+            np.asarray(self._read("views/plane", 0, self.counts["views"]), np.float32)
+            if "views/plane" in self.optional
+            else None
+        )
         self.object_split = np.asarray(self._read("objects/split", 0, o))
         if in_memory:
-            for s in _specs(self.num_points):
+            for s in _specs(self.num_points, self.optional):
                 self._a[s.name] = self._read(s.name, 0, _rows(s.name, self.counts))
         if split == "all":
             objs = np.arange(self.counts["objects"])
@@ -157,6 +169,7 @@ class CongStore:
         }
         self._obj_grasps = _LRU(cache_blocks)
         self._views = _LRU(cache_blocks)
+        self._valid = _LRU(cache_blocks)
 
     def __len__(self) -> int:
         return int(self._cum[-1])
@@ -327,6 +340,34 @@ class CongStore:
                 np.asarray(self._read("views/T_cam_obj", v)),
             ),
         )
+
+    def view_plane(self, v: int) -> np.ndarray | None:
+        """(4,) float32 table plane ``[a, b, c, d]`` of view row ``v``, camera frame, unit
+        normal up (:mod:`cgs.data.tabletop`); None for a free view and for every view of a
+        store without tabletop views (no ``views/plane`` array: stores made before it)."""
+        if self._planes is None:
+            return None
+        plane = self._planes[v]
+        return plane if bool(np.isfinite(plane).all()) else None
+
+    def view_valid(self, v: int) -> np.ndarray | None:
+        """(G,) bool over the grasps of view row ``v``'s object (:meth:`object_grasps` order):
+        False where the open gripper reaches below the view's table plane, so the grasp is no
+        positive of that view (a success label there is served as 0); None for a free view."""
+        plane = self.view_plane(v)
+        if plane is None:
+            return None
+
+        def load() -> np.ndarray:
+            from cgs.data.tabletop import crosses_plane
+
+            obj = int(np.searchsorted(self.view_offsets, v, side="right") - 1)
+            _, T = self.view(v)
+            poses = T.astype(np.float64) @ self.object_grasps(obj)["pose"].astype(np.float64)
+            return ~crosses_plane(poses, plane, self.gripper)
+
+        out: np.ndarray = self._valid.get(v, load)
+        return out
 
     def __getitem__(self, i: int) -> dict[str, Any]:
         e, obj = self.global_index(int(i))

@@ -24,6 +24,7 @@ from cgs.data.store.layout import (
     _PARTIAL_FILE,
     FORMAT_NAME,
     FORMAT_VERSION,
+    OPTIONAL_ARRAYS,
     SPLIT_CODES,
     STORE_ENTRIES,
     _rows,
@@ -31,6 +32,7 @@ from cgs.data.store.layout import (
     array_names,
     describe_folder,
     is_store,
+    optional_arrays,
     read_store_attrs,
 )
 
@@ -160,7 +162,8 @@ def _remove_shards_folder(p: Path) -> None:
 
 def remove_partial_files(path: Path) -> None:
     """Delete the temporary files of writes a kill cut short, in the store's own folders only."""
-    folders = [path] + [path / n for n in array_names()] + [path / g for g in _GROUPS]
+    names = array_names(OPTIONAL_ARRAYS)
+    folders = [path] + [path / n for n in names] + [path / g for g in _GROUPS]
     for folder in folders:
         if folder.is_dir():
             for entry in folder.iterdir():
@@ -178,6 +181,8 @@ class CongStoreWriter:
         attrs: root attributes to record (config, config hash, code version, command, ...).
         overwrite: delete an existing store first; otherwise an existing store is resumed if its
             ``config_hash`` attribute matches ``attrs["config_hash"]``.
+        optional: the optional arrays (:data:`OPTIONAL_ARRAYS`) a new store holds, e.g.
+            ``("views/plane",)`` for a store with tabletop views; a resumed store keeps its own.
     """
 
     def __init__(
@@ -187,8 +192,10 @@ class CongStoreWriter:
         store_cfg: StoreConfig,
         attrs: dict[str, Any],
         overwrite: bool = False,
+        optional: tuple[str, ...] = (),
     ) -> None:
         self.path = Path(path)
+        self.optional = optional_arrays({"optional_arrays": list(optional)})
         self.num_points = num_points
         self.cfg = store_cfg
         if overwrite and self.path.exists():
@@ -202,6 +209,7 @@ class CongStoreWriter:
                     "or another out= path"
                 )
             self.root = zarr.open_group(str(self.path), mode="a")
+            self.optional = optional_arrays(old)
             self.counts: dict[str, int] = dict(old["counts"])
             self.next_object = int(old["next_object"])
             if self.counts["objects"] == 0:  # nothing committed: arrays may be half made
@@ -219,6 +227,8 @@ class CongStoreWriter:
                 complete=False,
             )
             base.update(counts=self.counts, next_object=0)
+            if self.optional:  # absent otherwise: stores without them keep their attributes
+                base.update(optional_arrays=list(self.optional))
             # The marker first, in one write: a kill from here on leaves a store of ours, which
             # the next run resumes (its arrays are made again while nothing is committed).
             # "a", not "w": "w" would wipe shards already made by array jobs in this folder.
@@ -229,7 +239,7 @@ class CongStoreWriter:
     def _create_arrays(self) -> None:
         """Create every array empty (replacing any there: only while nothing is committed)."""
         comp = BloscCodec(cname="zstd", clevel=self.cfg.clevel, shuffle="shuffle")
-        for s in _specs(self.num_points):
+        for s in _specs(self.num_points, self.optional):
             self.root.create_array(
                 s.name,
                 shape=(_rows(s.name, self.counts), *s.row_shape),
@@ -241,7 +251,9 @@ class CongStoreWriter:
                 config={"write_empty_chunks": True},
                 overwrite=True,
             )
-        for s in _specs(self.num_points):  # the leading 0 of every offsets array, so even a
+        for s in _specs(
+            self.num_points, self.optional
+        ):  # the leading 0 of every offsets array, so even a
             if s.name.endswith("_offsets"):  # store of no object holds every chunk it must
                 self._arr(s.name)[0] = 0
 
@@ -251,7 +263,7 @@ class CongStoreWriter:
             return self.root[name]
 
     def _truncate(self) -> None:
-        for s in _specs(self.num_points):
+        for s in _specs(self.num_points, self.optional):
             a = self._arr(s.name)
             rows = _rows(s.name, self.counts)
             if a.shape[0] != rows:
@@ -264,6 +276,13 @@ class CongStoreWriter:
             return
         a.resize((n0 + len(values), *a.shape[1:]))
         a[n0:] = values
+
+    @staticmethod
+    def _planes(rec: ObjectRecord) -> np.ndarray:
+        """(V, 4) float32 table planes of the record's views (NaN rows: free views)."""
+        if rec.view_plane is None:
+            return np.full((len(rec.view_points), 4), np.nan, np.float32)
+        return rec.view_plane.astype(np.float32)
 
     def append(self, rec: ObjectRecord, split: str) -> None:
         """Write one object and commit it (atomic with respect to crashes)."""
@@ -299,6 +318,8 @@ class CongStoreWriter:
         self._append("views/T_cam_obj", rec.view_T_cam_obj.astype(np.float32))
         self._append("views/object", np.full(v, c["objects"], np.int32))
         self._append("views/hits", rec.view_hits.astype(np.int32))
+        if "views/plane" in self.optional:
+            self._append("views/plane", self._planes(rec))
         self._append("examples/view", (rec.ex_view + c["views"]).astype(np.int32))
         self._append("examples/query", rec.ex_query.astype(np.int32))
         self._append("examples/radius", rec.ex_radius.astype(np.float32))
@@ -356,6 +377,8 @@ class CongStoreWriter:
         put("views/T_cam_obj", V, rec.view_T_cam_obj.astype(np.float32))
         put("views/object", V, np.full(v, row, np.int32))
         put("views/hits", V, rec.view_hits.astype(np.int32))
+        if "views/plane" in self.optional:
+            put("views/plane", V, self._planes(rec))
         put("examples/view", E, (rec.ex_view + V).astype(np.int32))
         put("examples/query", E, rec.ex_query.astype(np.int32))
         put("examples/radius", E, rec.ex_radius.astype(np.float32))

@@ -1,0 +1,235 @@
+"""Tabletop views: the object resting on a table, seen from above, the table removed.
+
+Beside the free views of :mod:`cgs.data.render` (the object floating at a random orientation),
+a tabletop view is what a robot's camera sees of an object on a table:
+
+1. The object rests in a stable pose on the plane ``z = 0`` of a *table frame* (``+z`` up):
+   the poses and their probabilities come from ``trimesh.poses.compute_stable_poses`` on the
+   object's mesh, once per object, and each view draws one by probability. When the solver
+   finds none (or fails), the object rests on the face of its convex hull that puts its centre
+   of mass lowest (the lowest-energy resting face), and a warning names the object.
+2. The object's bounding box is centred on the table's ``z`` axis; the camera looks at the box
+   centre from a distance ``U[tabletop_distance]`` and an elevation ``U[tabletop_elevation_deg]``
+   above the plane, at a uniform azimuth (OpenCV camera frame: ``+z`` forward, ``+x`` right,
+   ``+y`` down, the image's "up" pointing away from the table).
+3. The same rays as the free views are cast at the object and at a square table patch
+   (``table_size``) under it; depth noise moves every hit along its ray. The table's points are
+   then removed as a user's pipeline does with a known plane: every point less than
+   ``table_removal`` above the plane (or below it) is dropped, which also drops the object's
+   points that close to the table. With depth noise, table points whose noise lifts them above
+   ``table_removal`` stay, as they would in a real scene.
+
+Each view stores its table plane in the camera frame, ``[a, b, c, d]`` with ``a x + b y + c z
++ d = 0``, a unit normal pointing up (to the camera's side) and ``d`` the camera's height above
+the table. A grasp crosses the plane when a corner of one of its open gripper's collision boxes
+lies below it (:func:`crosses_plane`, :func:`cgs.sampling.scene.gripper_collisions` with no
+obstacles); such a grasp is not a positive of that view.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import trimesh
+
+from cgs.data.config import RenderConfig
+from cgs.data.render import camera_rays, first_hits
+from cgs.geometry import GripperSpec
+
+__all__ = [
+    "crosses_plane",
+    "lowest_pose",
+    "render_tabletop_views",
+    "stable_poses",
+    "table_camera",
+]
+
+log = logging.getLogger(__name__)
+
+
+def _rest_on_table(mesh: trimesh.Trimesh, T: np.ndarray) -> np.ndarray:
+    """``T`` (4, 4) moved so the posed mesh touches ``z = 0`` from above, its bounding box
+    centred on the ``z`` axis."""
+    v = mesh.vertices @ T[:3, :3].T + T[:3, 3]
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    out = np.array(T, np.float64)
+    out[:3, 3] -= [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, lo[2]]
+    return out
+
+
+def lowest_pose(mesh: trimesh.Trimesh) -> np.ndarray:
+    """(4, 4) ``T_table_obj`` resting the mesh on the convex-hull face nearest its centre of
+    mass (the lowest centre of mass of any face: the lowest-energy resting face)."""
+    com = np.asarray(mesh.center_mass if mesh.is_volume else mesh.centroid, np.float64)
+    try:
+        hull = mesh.convex_hull
+        normals = np.asarray(hull.face_normals, np.float64)
+        heights = np.einsum("fj,fj->f", normals, hull.triangles[:, 0] - com)
+        n = normals[int(np.argmin(heights))]
+        R = trimesh.geometry.align_vectors(n, [0.0, 0.0, -1.0])
+    except Exception:  # a flat or degenerate mesh has no hull: rest it as it is
+        R = np.eye(4)
+    return _rest_on_table(mesh, np.asarray(R, np.float64))
+
+
+def stable_poses(mesh: trimesh.Trimesh, name: str = "object") -> tuple[np.ndarray, np.ndarray]:
+    """The object's stable resting poses on the table and their probabilities.
+
+    Args:
+        mesh: object surface, object frame.
+        name: the object's name, for the warning of the fallback.
+
+    Returns:
+        poses: (K, 4, 4) float64 ``T_table_obj``, each resting on ``z = 0`` with its bounding
+            box centred on the ``z`` axis.
+        probs: (K,) float64 probabilities, summing to 1. When the solver finds no pose (or
+            fails), K = 1: :func:`lowest_pose`, with a logged warning.
+    """
+    try:
+        poses, probs = trimesh.poses.compute_stable_poses(mesh)
+        poses, probs = np.asarray(poses, np.float64), np.asarray(probs, np.float64)
+        reason = "it found none"
+    except Exception as e:  # qhull and the solver raise several kinds on degenerate meshes
+        poses, probs = np.zeros((0, 4, 4)), np.zeros(0)
+        reason = f"{type(e).__name__}: {e}"
+    ok = np.isfinite(probs) & (probs >= 0) if len(probs) == len(poses) else np.zeros(0, bool)
+    if len(poses) == 0 or not ok.any() or probs[ok].sum() <= 0:
+        log.warning(
+            "tabletop views of %s: no stable pose from trimesh.poses.compute_stable_poses (%s); "
+            "resting it on its lowest-energy face instead",
+            name,
+            reason,
+        )
+        return lowest_pose(mesh)[None], np.ones(1)
+    poses, probs = poses[ok], probs[ok]
+    return np.stack([_rest_on_table(mesh, T) for T in poses]), probs / probs.sum()
+
+
+def table_camera(
+    target: np.ndarray, distance: float, elevation_deg: float, azimuth: float
+) -> np.ndarray:
+    """(4, 4) ``T_table_cam``: an OpenCV camera looking at ``target`` from above the table.
+
+    Args:
+        target: (3,) point looked at, table frame (``+z`` up).
+        distance: camera distance from ``target``, metres.
+        elevation_deg: angle of the line of sight above the table plane, degrees (0 < e < 90).
+        azimuth: direction of the camera around the ``z`` axis, radians.
+    """
+    el = np.deg2rad(elevation_deg)
+    back = np.array([np.cos(el) * np.cos(azimuth), np.cos(el) * np.sin(azimuth), np.sin(el)])
+    forward = -back
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    down = np.cross(forward, right)
+    T = np.eye(4)
+    T[:3, :3] = np.stack([right, down, forward], axis=1)
+    T[:3, 3] = np.asarray(target, np.float64) + distance * back
+    return T
+
+
+def _table_hits(
+    rays_cam: np.ndarray, T_cam_table: np.ndarray, size: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(depth along each ray (R,), inf where it misses; hit points (R, 3), camera frame) of the
+    square table patch of side ``size`` centred on the table origin."""
+    n = T_cam_table[:3, 2]
+    d = -float(n @ T_cam_table[:3, 3])
+    cos = rays_cam @ n
+    with np.errstate(divide="ignore", invalid="ignore"):
+        depth = np.where(cos < 0, -d / cos, np.inf)
+    pts = rays_cam * np.where(np.isfinite(depth), depth, 0.0)[:, None]
+    local = (pts - T_cam_table[:3, 3]) @ T_cam_table[:3, :3]
+    inside = (np.abs(local[:, :2]) <= size / 2).all(axis=1)
+    return np.where(inside, depth, np.inf), pts
+
+
+def render_tabletop_views(
+    mesh: trimesh.Trimesh,
+    cfg: RenderConfig,
+    rng: np.random.Generator,
+    name: str = "object",
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Render ``cfg.tabletop_views`` tabletop clouds of ``mesh`` (see the module docstring).
+
+    Args:
+        mesh: object surface, object frame.
+        cfg: camera, tabletop ranges, point count, noise, table patch and removal threshold.
+        rng: random generator (poses, cameras, downsampling, noise).
+        name: the object's name, for the warning of the stable-pose fallback.
+
+    Returns:
+        points: (V, N, 3) float32 clouds without the table, camera frame of each view.
+        T_cam_obj: (V, 4, 4) float32 object poses in the camera frame.
+        hits: (V,) int32 points each view kept after the table's removal, before downsampling.
+        planes: (V, 4) float32 table planes ``[a, b, c, d]``, camera frame, unit normal up.
+
+    Raises:
+        RuntimeError: no view of 10 tries kept a point of the object (an object flatter than
+            ``cfg.table_removal`` in every stable pose).
+    """
+    rays = camera_rays(cfg.width, cfg.height, cfg.fov_deg)
+    poses, probs = stable_poses(mesh, name)
+    V = cfg.tabletop_views
+    pts_out = np.zeros((V, cfg.num_points, 3), np.float32)
+    T_out = np.zeros((V, 4, 4), np.float32)
+    hits = np.zeros(V, np.int32)
+    planes = np.zeros((V, 4), np.float32)
+    for v in range(V):
+        best: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        for _attempt in range(10):
+            T_table_obj = poses[rng.choice(len(poses), p=probs)]
+            top = float((mesh.vertices @ T_table_obj[2, :3] + T_table_obj[2, 3]).max())
+            T_table_cam = table_camera(
+                np.array([0.0, 0.0, top / 2]),
+                rng.uniform(cfg.tabletop_distance[0], cfg.tabletop_distance[1]),
+                rng.uniform(cfg.tabletop_elevation_deg[0], cfg.tabletop_elevation_deg[1]),
+                rng.uniform(0.0, 2 * np.pi),
+            )
+            T_cam_table = np.linalg.inv(T_table_cam)
+            T_cam_obj = T_cam_table @ T_table_obj
+            obj_pts, obj_ray = first_hits(mesh, T_cam_obj, rays)
+            depth, table_pts = _table_hits(rays, T_cam_table, cfg.table_size)
+            obj_depth = np.full(len(rays), np.inf)
+            obj_depth[obj_ray] = np.linalg.norm(obj_pts, axis=1)
+            pts_all = table_pts.copy()
+            pts_all[obj_ray] = obj_pts
+            seen = np.flatnonzero(np.minimum(obj_depth, depth) < np.inf)
+            p = pts_all[seen]
+            if cfg.noise_std > 0 and len(p):
+                p = p + rays[seen] * rng.normal(0.0, cfg.noise_std, (len(p), 1))
+            n, d = T_cam_table[:3, 2], -float(T_cam_table[:3, 2] @ T_cam_table[:3, 3])
+            p = p[p @ n + d >= cfg.table_removal]  # the user's table removal, known plane
+            plane = np.array([*n, d])
+            if best is None or len(p) > len(best[0]):
+                best = (p, T_cam_obj, plane)
+            if len(p) >= cfg.min_hits:
+                break
+        assert best is not None
+        p, T_cam_obj, plane = best
+        if len(p) == 0:
+            raise RuntimeError(
+                f"render: no point of {name} is left on a tabletop view after removing the "
+                f"table (render.table_removal = {cfg.table_removal} m) in 10 tries"
+            )
+        idx = rng.choice(len(p), cfg.num_points, replace=len(p) < cfg.num_points)
+        pts_out[v], T_out[v], hits[v], planes[v] = p[idx], T_cam_obj, len(p), plane
+    return pts_out, T_out, hits, planes
+
+
+def crosses_plane(
+    grasps_cam: np.ndarray, plane: np.ndarray, gripper: str | GripperSpec = "panda"
+) -> np.ndarray:
+    """(G,) bool: the open gripper of each grasp reaches below the table plane.
+
+    Args:
+        grasps_cam: (G, 4, 4) grasp poses, camera frame of the view.
+        plane: (4,) ``[a, b, c, d]`` table plane of the view, camera frame, normal up.
+        gripper: gripper name or spec (its collision boxes).
+    """
+    from cgs.sampling.scene import Plane, gripper_collisions
+
+    g = np.asarray(grasps_cam, np.float64).reshape(-1, 4, 4)
+    flags = gripper_collisions(g, np.zeros((0, 3)), Plane.from_coefficients(plane), gripper)
+    return np.asarray(flags.plane, bool)

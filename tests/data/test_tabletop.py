@@ -1,0 +1,225 @@
+"""Tabletop views: the object on a table seen from above, the table removed, positives above it."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+import trimesh
+from omegaconf import OmegaConf
+
+from cgs.data import CongStore
+from cgs.data.config import RenderConfig
+from cgs.data.datamodule import CongDataset
+from cgs.data.pipeline import config_hash, generate
+from cgs.data.record import read_shard, write_shard
+from cgs.data.tabletop import crosses_plane, stable_poses
+from cgs.data.testing import synthetic_record, tiny_config
+from cgs.data.verify import verify_store
+
+CONF = Path(__file__).resolve().parents[2] / "src" / "cgs" / "conf"
+FREE, TABLE = 1, 2  # views per object of the tabletop store
+
+
+def test_default_store_hashes_are_unchanged() -> None:
+    """The shipped stores' hashes, computed before tabletop views existed: a new field that
+    is off must not change them (the cached stores would be regenerated)."""
+    from cgs.train import store_config
+
+    train = store_config(OmegaConf.load(CONF / "train.yaml").store)
+    bench = store_config(OmegaConf.load(CONF / "benchmark_set" / "default.yaml"))
+    assert config_hash(train) == "a2ca5ad8ac556271"
+    assert config_hash(bench) == "cd8797dc37a7fe36"
+    assert config_hash(tiny_config("x", label="geometric")) == "3a100021434a07e9"
+    assert config_hash(tiny_config("x")) == "c90c0e0238fce11a"
+    on = dataclasses.replace(train, render=dataclasses.replace(train.render, tabletop_views=4))
+    assert config_hash(on) != config_hash(train)
+    far = dataclasses.replace(on, render=dataclasses.replace(on.render, table_size=1.0))
+    assert config_hash(far) != config_hash(on)
+
+
+@pytest.mark.parametrize(
+    ("kw", "field"),
+    [
+        ({"tabletop_views": -1}, "render.tabletop_views"),
+        ({"tabletop_distance": [1.0, 0.4]}, "render.tabletop_distance"),
+        ({"tabletop_distance": [0.0, 0.4]}, "render.tabletop_distance"),
+        ({"tabletop_elevation_deg": [20.0, 90.0]}, "render.tabletop_elevation_deg"),
+        ({"tabletop_elevation_deg": [50.0]}, "render.tabletop_elevation_deg"),
+        ({"table_size": 0.0}, "render.table_size"),
+        ({"table_removal": 0.0}, "render.table_removal"),
+    ],
+)
+def test_bad_tabletop_settings_name_the_field(kw: dict, field: str) -> None:
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        RenderConfig(**kw)
+
+
+@pytest.fixture(scope="module")
+def table_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """3 builtin objects (box, cylinder, mug), 1 free + 2 tabletop views each, geometric labels."""
+    cfg = tiny_config(tmp_path_factory.mktemp("table") / "t.zarr", label="geometric", views=FREE)
+    cfg = dataclasses.replace(cfg, render=dataclasses.replace(cfg.render, tabletop_views=TABLE))
+    generate(cfg)
+    return Path(cfg.out)
+
+
+def _tabletop_views(store: CongStore) -> list[int]:
+    return [v for v in range(store.counts["views"]) if store.view_plane(v) is not None]
+
+
+def test_free_views_come_first_and_have_no_plane(table_store: Path) -> None:
+    s = CongStore(table_store)
+    assert s.optional == ("views/plane",)
+    per_obj = FREE + TABLE
+    assert s.counts["views"] == 3 * per_obj
+    assert _tabletop_views(s) == [v for v in range(3 * per_obj) if v % per_obj >= FREE]
+    assert s.view_valid(0) is None
+    assert s.attrs["summary"]["tabletop_views"] == 3 * TABLE
+    assert 0 < s.attrs["summary"]["tabletop_positives_removed_share"] < 1
+
+
+def test_tabletop_clouds_hold_no_table_point(table_store: Path) -> None:
+    s = CongStore(table_store)
+    removal = s.attrs["config"]["render"]["table_removal"]
+    for v in _tabletop_views(s):
+        points, _ = s.view(v)
+        plane = s.view_plane(v)
+        assert plane is not None
+        assert np.linalg.norm(plane[:3]) == pytest.approx(1.0, abs=1e-5)
+        height = points @ plane[:3] + plane[3]
+        assert height.min() >= removal - 1e-5  # none below the table, none on it
+
+
+def test_camera_is_in_the_distance_and_elevation_ranges(table_store: Path) -> None:
+    s = CongStore(table_store)
+    r = s.attrs["config"]["render"]
+    for v in _tabletop_views(s):
+        _, T = s.view(v)
+        plane = s.view_plane(v)
+        assert plane is not None
+        obj = int(np.searchsorted(s.view_offsets, v, side="right") - 1)
+        mesh = s.object_asset(obj).mesh
+        heights = (mesh.vertices @ T[:3, :3].T + T[:3, 3]) @ plane[:3] + plane[3]
+        assert heights.min() == pytest.approx(0.0, abs=1e-4)  # resting on the table
+        # The optical axis (+z) looks down at the middle of the object's height.
+        sin_el = -float(plane[2])
+        elevation = np.degrees(np.arcsin(sin_el))
+        distance = (plane[3] - heights.max() / 2) / sin_el
+        assert (
+            r["tabletop_elevation_deg"][0] - 1e-3
+            <= elevation
+            <= r["tabletop_elevation_deg"][1] + 1e-3
+        )
+        assert r["tabletop_distance"][0] - 1e-4 <= distance <= r["tabletop_distance"][1] + 1e-4
+
+
+def test_tabletop_positives_stay_above_the_table(table_store: Path) -> None:
+    s = CongStore(table_store)
+    tabletop, crossing_in_table = 0, 0
+    for i in range(len(s)):
+        ex = s[i]
+        plane = s.view_plane(ex["view_id"])
+        if plane is None:
+            continue
+        tabletop += 1
+        assert len(ex["grasps"]) > 0
+        assert not crosses_plane(ex["grasps"], plane, s.gripper).any()
+        valid = s.view_valid(ex["view_id"])
+        g = s.object_grasps(ex["object_id"])
+        crossing_in_table += int((g["success"] & ~valid).sum())
+    assert tabletop > 0
+    assert crossing_in_table > 0  # the object's table has positives that cross: they were cut
+
+
+@pytest.mark.parametrize("mode", ["graspnet", "evaluator"])
+def test_served_positives_of_tabletop_views_stay_above_the_table(
+    table_store: Path, mode: str
+) -> None:
+    ds = CongDataset(str(table_store), "all", mode, center=False, grasps_per_example=64)
+    s = ds.store
+    torch.manual_seed(0)
+    checked = 0
+    for i in range(len(ds)):
+        ex = s[i]
+        plane = s.view_plane(ex["view_id"])
+        if plane is None:
+            continue
+        item = ds[i]
+        g = item["grasps"].numpy()
+        good = np.ones(len(g), bool) if mode == "graspnet" else item["label"].numpy() > 0
+        assert not crosses_plane(g[good], plane, s.gripper).any()
+        checked += int(good.sum())
+    assert checked > 0
+
+
+def test_stable_pose_fallback_logs(monkeypatch: pytest.MonkeyPatch, caplog) -> None:
+    box = trimesh.creation.box([0.02, 0.05, 0.08])
+
+    def none(mesh: trimesh.Trimesh, *a: object, **k: object) -> tuple[np.ndarray, np.ndarray]:
+        return np.zeros((0, 4, 4)), np.zeros(0)
+
+    monkeypatch.setattr(trimesh.poses, "compute_stable_poses", none)
+    with caplog.at_level(logging.WARNING, logger="cgs.data.tabletop"):
+        poses, probs = stable_poses(box, "flat_box")
+    assert "flat_box" in caplog.text and "no stable pose" in caplog.text
+    assert poses.shape == (1, 4, 4) and probs.tolist() == [1.0]
+    z = box.vertices @ poses[0, :3, :3].T + poses[0, :3, 3]
+    assert z[:, 2].min() == pytest.approx(0.0, abs=1e-9)
+    assert z[:, 2].max() == pytest.approx(0.02, abs=1e-9)  # lowest energy: on its largest face
+
+    def boom(mesh: trimesh.Trimesh, *a: object, **k: object) -> tuple[np.ndarray, np.ndarray]:
+        raise ValueError("qhull failed")
+
+    monkeypatch.setattr(trimesh.poses, "compute_stable_poses", boom)
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="cgs.data.tabletop"):
+        poses, _ = stable_poses(box, "bad_box")
+    assert "bad_box" in caplog.text and "qhull failed" in caplog.text
+    assert len(poses) == 1
+
+
+def test_stable_poses_rest_on_the_table() -> None:
+    box = trimesh.creation.box([0.02, 0.05, 0.08])
+    poses, probs = stable_poses(box)
+    assert len(poses) == 6 and probs.sum() == pytest.approx(1.0)
+    for T in poses:
+        v = box.vertices @ T[:3, :3].T + T[:3, 3]
+        assert v[:, 2].min() == pytest.approx(0.0, abs=1e-9)
+        assert np.abs(v[:, :2].max(axis=0) + v[:, :2].min(axis=0)).max() < 1e-9
+
+
+def test_a_store_without_planes_reads_as_free_views(geo_store: Path) -> None:
+    """Stores made before tabletop views (no ``views/plane``, no ``optional_arrays``)."""
+    s = CongStore(geo_store)
+    assert s.optional == () and "optional_arrays" not in s.attrs
+    assert not (geo_store / "views" / "plane").exists()
+    assert all(s.view_plane(v) is None and s.view_valid(v) is None for v in range(3))
+    ds = CongDataset(str(geo_store), "all", "evaluator", grasps_per_example=8)
+    assert ds[0]["label"].shape == (8,)
+
+
+def test_shards_keep_the_planes(tmp_path: Path) -> None:
+    rng = np.random.default_rng(0)
+    rec = synthetic_record(0, rng, views=3, areas_per_view=2, grasps=20, positives_per_area=2)
+    write_shard(tmp_path, rec, "h")
+    assert read_shard(tmp_path, 0, "h").view_plane is None
+    rec.view_plane = np.array([[np.nan] * 4, [0, 0, -1, 0.5], [0, -1, 0, 0.3]], np.float32)
+    write_shard(tmp_path, rec, "h")
+    back = read_shard(tmp_path, 0, "h").view_plane
+    assert back is not None and np.array_equal(back, rec.view_plane, equal_nan=True)
+
+
+def test_verify_checks_the_plane_array(table_store: Path, tmp_path: Path) -> None:
+    import shutil
+
+    assert verify_store(table_store, progress=False).ok
+    copy = tmp_path / "c.zarr"
+    shutil.copytree(table_store, copy)
+    (copy / "views" / "plane" / "c.0.0").unlink()
+    rep = verify_store(copy, progress=False)
+    assert not rep.ok and {p.array for p in rep.problems} == {"views/plane"}
