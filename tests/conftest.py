@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from small_models import SMALL_LAYOUT
+
 # Offline logging and headless rendering for every test, whatever the caller's shell says.
 os.environ.setdefault("WANDB_MODE", "offline")
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -44,15 +46,6 @@ def acronym_dir() -> Path:
     if not ACRONYM_DIR.is_dir():
         pytest.skip(f"ACRONYM sample not found at {ACRONYM_DIR}")
     return ACRONYM_DIR
-
-
-SMALL_LAYOUT = {
-    "sa_npoints": [32, 8],
-    "sa_radii": [0.02, 0.04],
-    "sa_nsamples": [16, 16],
-    "sa_mlps": [[16, 16], [16, 32], [32, 32]],
-    "fc_dims": [64, 64],
-}
 
 
 def save_untrained_checkpoint(path: Path, input_mode: str) -> Path:

@@ -10,15 +10,10 @@ from typing import Any
 import torch
 
 from cgs.geometry import random_rotations, rt_to_matrix
+from small_models import SMALL_LAYOUT
 
-# A narrow PointNet++ so every test runs in well under a second per step on 2 cores.
-SMALL: dict[str, Any] = {
-    "sa_npoints": [32, 8],
-    "sa_radii": [0.02, 0.04],
-    "sa_nsamples": [16, 16],
-    "sa_mlps": [[16, 16], [16, 32], [32, 32]],
-    "fc_dims": [64, 64],
-}
+SMALL: dict[str, Any] = SMALL_LAYOUT
+"""The narrow PointNet++ of every model test."""
 
 
 def make_clouds(b: int, n: int, seed: int = 0, offset: float = 0.0) -> torch.Tensor:

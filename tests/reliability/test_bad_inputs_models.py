@@ -13,14 +13,7 @@ import torch
 
 import cgs
 from cgs.models import CheckpointError, GraspCVAEModule, GraspEvaluatorModule, load_model
-
-SMALL = {
-    "sa_npoints": [32, 8],
-    "sa_radii": [0.02, 0.04],
-    "sa_nsamples": [16, 16],
-    "sa_mlps": [[16, 16], [16, 32], [32, 32]],
-    "fc_dims": [64, 64],
-}
+from small_models import SMALL_LAYOUT as SMALL
 
 
 def _save(path: Path, model: torch.nn.Module, **hp_changes: Any) -> Path:
