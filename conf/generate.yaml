@@ -46,6 +46,11 @@ render:
   distance_factor: [1.05, 1.4]
   noise_std: 0.0
   min_hits: 256
+  tabletop_views: 0           # tabletop views per object beside the free ones (object on a table, seen from above)
+  tabletop_distance: [0.4, 1.0]       # camera distance, metres
+  tabletop_elevation_deg: [20.0, 70.0]  # line of sight above the table, degrees
+  table_size: 0.6             # square table patch rendered under the object, metres
+  table_removal: 0.01         # points less than this above the table (or below it) are removed, metres
 
 cong:
   num_queries: 50             # paper: K = 50
