@@ -344,7 +344,10 @@ def test_a_500k_triangle_mesh_becomes_an_object(tmp_path: Path, caplog) -> None:
     sphere = trimesh.creation.uv_sphere(radius=0.03, count=[500, 500])
     assert len(sphere.faces) >= 490_000
     caplog.set_level(logging.INFO, logger="cgs.sim.objects")
-    obj = SimObject.from_mesh(sphere, "sphere_500k", density=150.0, cache_dir=tmp_path)
+    # 300 s a method, not the 1500 s its size would get: a time-out is a fallback, not a failure
+    obj = SimObject.from_mesh(
+        sphere, "sphere_500k", density=150.0, cache_dir=tmp_path, timeout_s=300.0
+    )
     assert obj.decomposition_method in native.METHODS
     assert all(len(h) <= 48 for h in obj.parts)
     _simulates(obj)

@@ -46,7 +46,7 @@ MAX_EXTENT_M = 2.0
 MIN_EXTENT_M = 0.005
 """Mesh objects smaller than this along every axis are refused: the pads sink up to 5 mm into an
 object at the grip force (``SimConfig.pad_penetration``), so such an object can be squeezed
-through, and at any plausible density it weighs less than :data:`MASS_RANGE_KG`'s 0.1 g."""
+through; and at the default 150 kg/m^3 a 5 mm cube weighs 0.02 g, under :data:`MASS_RANGE_KG`."""
 
 MIN_PART_SIZE_M = 2.5e-4
 """Smallest primitive half size (0.5 mm parts): thinner ones are a unit error or degenerate."""
@@ -325,7 +325,7 @@ class SimObject:
             cache_dir: folder of the decomposition cache; None: :func:`default_cache_dir`.
             require_watertight: raise on a mesh that is not watertight (not even after filling
                 holes) instead of using its hulls' mass properties.
-            source: the mesh's file, named in refusals and logs.
+            source: the mesh's file, named in refusals.
             timeout_s: time limit of each decomposition method, seconds; None:
                 :func:`cgs.sim.decompose.decomposition_timeout_s` of the mesh's face count.
             **decomposition: ``coacd.run_coacd`` options overriding :data:`COACD_DEFAULTS`
