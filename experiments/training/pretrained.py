@@ -33,6 +33,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "src"))
 
@@ -244,6 +246,19 @@ Full config (`.hydra/config.yaml` of the run):
 """
     # Paths relative to the repository root and the home folder: the card reads the same on
     # every machine that rebuilds it.
+    onpolicy = cfg.data.get("onpolicy_path")
+    if onpolicy:
+        z = np.load(Path(str(onpolicy)) / "onpolicy.npz")
+        held = float(z["success"].mean())
+        card = card.replace(
+            "\n- **Commit**",
+            f"\n- **And on the samplers' own grasps** (`data.onpolicy_path`, `cgs.data.onpolicy`): "
+            f"{len(z['success'])} raw grasps of {', '.join(map(str, z['samplers']))} on the "
+            f"store's views, shake-tested ({100 * held:.1f} % held), the fourth share of "
+            f"`data.evaluator_mix` {list(cfg.data.evaluator_mix)}."
+            "\n- **Commit**",
+            1,
+        )
     card = card.replace(f"{REPO}/", "").replace(str(Path.home()), "~")
     (REPO / "src" / "cgs" / "pretrained" / f"{name}.md").write_text(card)
 
