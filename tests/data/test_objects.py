@@ -73,7 +73,8 @@ def test_registry_builds_every_kind_and_rejects_unknown(tmp_path: Path) -> None:
     trimesh.creation.box((0.05, 0.05, 0.05)).export(tmp_path / "a.stl")
     assert isinstance(make_object_set(MeshDirObjectsConfig(path=str(tmp_path))), MeshDirObjectSet)
     with pytest.raises(
-        ValueError, match=r"objects.kind: expected one of \['acronym', 'builtin', 'mesh_dir'\]"
+        ValueError,
+        match=r"objects.kind: expected one of \['acronym', 'builtin', 'mesh_dir', 'procedural'\]",
     ):
         make_object_set({"kind": "shapenet"})
     with pytest.raises(ValueError, match="unknown builtin family 'teapot'"):
