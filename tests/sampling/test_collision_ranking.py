@@ -132,3 +132,30 @@ def test_bad_settings_are_named(sampler: cgs.GraspSampler) -> None:
         cgs.GraspSampler(sampler.sampler, collision_min_points=0)
     with pytest.raises(ValueError, match="refine: 3 steps need an evaluator"):
         cgs.GraspSampler(sampler.sampler).sample(pts, mask, n=5, refine=3)
+
+
+def test_colliding_grasps_find_free_space(sampler: cgs.GraspSampler) -> None:
+    """Top grasps on a 5 cm ball pushed 2 mm too deep (the palm touches its top): the random
+    proposals back them off into free space, where a 0.5 mm gradient step cannot."""
+    rng = np.random.default_rng(0)
+    p = rng.normal(size=(1500, 3))
+    pts = 0.025 * p / np.linalg.norm(p, axis=1, keepdims=True)
+    mask = pts[:, 2] > 0.01
+    poses = np.tile(np.eye(4), (12, 1, 1))
+    for k, yaw in enumerate(np.linspace(0, np.pi, 12, endpoint=False)):
+        c, s_ = np.cos(yaw), np.sin(yaw)
+        down = np.array([[c, s_, 0.0], [s_, -c, 0.0], [0.0, 0.0, -1.0]])  # approach -z
+        poses[k, :3, :3] = down
+        poses[k, :3, 3] = [0.0, 0.0, 0.0891]  # center at the ball's center, palm at z = 0.023
+    assert gripper_collisions(poses, pts).any.all()
+    ev_pts = pts[rng.choice(len(pts), 256)]
+    kw = {"steps": 1, "step_m": 0.0005, "d": 0.03, "obstacles": pts, "seed": 1}  # 0.5 mm: too short
+    grad = refine_grasps(sampler.evaluator, ev_pts, poses, pts[mask], proposals=0, **kw)
+    assert gripper_collisions(grad.poses, pts).any.all()
+    searched = refine_grasps(sampler.evaluator, ev_pts, poses, pts[mask], proposals=8, **kw)
+    hit = gripper_collisions(searched.poses, pts).any
+    assert hit.sum() <= 6  # most are free now
+    dist = np.min(np.linalg.norm(g.center_points(searched.poses)[:, None] - pts[mask], axis=-1), 1)
+    assert (dist <= 0.03 + 1e-6).all()  # and still on the area
+    again = refine_grasps(sampler.evaluator, ev_pts, poses, pts[mask], proposals=8, **kw)
+    np.testing.assert_array_equal(again.poses, searched.poses)  # seeded

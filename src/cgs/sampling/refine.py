@@ -14,6 +14,11 @@ does that, with three guards the reference code lacks:
   grasp that was on the area stays on it.
 - **Rotations stay rotations.** The rotation step is ``exp([w]x) R`` (a matrix exponential),
   never an additive update that leaves SO(3).
+- **Colliding grasps look for free space.** A gradient step of a few millimetres rarely leaves
+  a collision, so each step also draws ``proposals`` random moves for every grasp that
+  collides (backed off along its approach axis by up to ``backoff_m``, shifted sideways and
+  turned a little: a Metropolis-style proposal, accepted greedily by the same rule), and keeps
+  the best one that raises the penalised score.
 
 The cloud is encoded once (the one-pass evaluator's backbone); each step costs one gradient
 pass of the evaluator's grasp head, one scoring pass and one collision check.
@@ -107,6 +112,8 @@ def refine_grasps(
     step_m: float = 0.005,
     step_rad: float = 0.05,
     collision_penalty: float = 1.0,
+    proposals: int = 8,
+    backoff_m: float = 0.03,
     seed: int = 0,
 ) -> Refined:
     """Move grasps up the evaluator's score, centers held within ``d`` of the target area.
@@ -126,12 +133,14 @@ def refine_grasps(
         step_m: largest translation of one step, metres.
         step_rad: largest rotation of one step, radians.
         collision_penalty: subtracted from the probability of a colliding grasp.
-        seed: unused randomness slot (the steps are deterministic); kept for a sampling variant.
+        proposals: random moves tried per step for each colliding grasp (0: gradient only).
+        backoff_m: largest back-off along the approach axis of a proposal, metres.
+        seed: randomness of the proposals.
 
     Returns:
         The :class:`Refined` grasps (same order).
     """
-    del seed
+    rng = np.random.default_rng(seed)
     if isinstance(steps, bool) or int(steps) != steps or steps < 0:
         raise ValueError(f"steps: expected an integer >= 0, got {steps!r}")
     g0 = np.asarray(poses, np.float64)
@@ -162,6 +171,25 @@ def refine_grasps(
             g = g.copy()
             g[far, :3, 3] += pulled - c[far]
         return g
+
+    def propose(base: np.ndarray, k: int) -> np.ndarray:
+        """(H, k, 4, 4) random moves of (H, 4, 4) grasps: backed off along the approach axis
+        (U[0, backoff_m]), shifted sideways (2 mm sd, gripper x and y) and turned (0.1 rad sd)."""
+        h = len(base)
+        local = np.stack(
+            [
+                rng.normal(0, 0.002, (h, k)),
+                rng.normal(0, 0.002, (h, k)),
+                -rng.uniform(0, backoff_m, (h, k)),
+            ],
+            -1,
+        )
+        w = torch.from_numpy(rng.normal(0, 0.1, (h * k, 3)))
+        turn = torch.linalg.matrix_exp(_skew(w)).numpy().reshape(h, k, 3, 3)
+        out = np.repeat(base[:, None], k, axis=1)
+        out[..., :3, :3] = turn @ base[:, None, :3, :3]
+        out[..., :3, 3] = base[:, None, :3, 3] + np.einsum("hij,hkj->hki", base[:, :3, :3], local)
+        return out
 
     if steps:
         g0 = project(g0)  # off-area grasps start from the nearest on-area pose
@@ -196,6 +224,22 @@ def refine_grasps(
         value = np.where(better, cand_value, value)
         accepted += better
         scale = np.where(better, scale, scale * 0.5)
+        if proposals and check_collisions:
+            hit = np.flatnonzero(value < prob - 0.5 * collision_penalty)  # still colliding
+            if len(hit):
+                moved = propose(g[torch.from_numpy(hit)].double().numpy(), int(proposals))
+                moved = project(moved.reshape(-1, 4, 4))
+                with torch.no_grad():
+                    p_moved = torch.sigmoid(logits(torch.from_numpy(moved.astype(np.float32))))
+                v_moved = penalised(moved, p_moved.double().numpy()).reshape(len(hit), -1)
+                best = v_moved.argmax(axis=1)
+                gain = v_moved[np.arange(len(hit)), best] > value[hit]
+                take, pick = hit[gain], best[gain]
+                chosen = moved.reshape(len(hit), -1, 4, 4)[np.flatnonzero(gain), pick]
+                g[torch.from_numpy(take)] = torch.from_numpy(chosen.astype(np.float32))
+                prob[take] = p_moved.double().numpy().reshape(len(hit), -1)[gain, pick]
+                value[take] = v_moved[gain, pick]
+                accepted[take] += 1
     out = g.double().numpy()
     # float32 steps drift the rotation off SO(3) by ~1e-7: re-orthonormalise (polar factor).
     u, _, vt = np.linalg.svd(out[:, :3, :3])
