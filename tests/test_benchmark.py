@@ -211,7 +211,7 @@ def test_checkpoint_sampler_runs_the_table(
         f"sampler.evaluator={untrained_checkpoints['evaluator']}",
     )
     assert m["n_targets"] == 4 and 0 <= m["kept_ratio"]["value"] <= 1
-    assert m["model"] == "vcgs"  # the shipped ranking: collision-aware
+    assert m["model"] == "vcgs+refine5"  # as shipped: collision-aware ranking, 5 refinement steps
     rows = list(csv.DictReader((tmp_path / "o" / "per_target.csv").open()))
     # The top-k are free whenever enough kept grasps are.
     for r in rows:
@@ -230,6 +230,16 @@ def test_checkpoint_sampler_runs_the_table(
         "sampler.refine=2",
     )
     assert paper["model"] == "vcgs-paper+refine2" and paper["executed_flagged"] == 0
+    # A checkpoint without an evaluator samples unrefined, and the job says so by its name.
+    raw = _run(
+        tiny_store,
+        tmp_path / "raw",
+        "sampler=vcgs",
+        "budget=16",
+        "benchmark.split=all",
+        f"sampler.checkpoint={untrained_checkpoints['vcgs']}",
+    )
+    assert raw["model"] == "vcgs"
     with pytest.raises(ValueError, match=r"expected a tai checkpoint for sampler=graspnet_tai"):
         _run(
             tiny_store,

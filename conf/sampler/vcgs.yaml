@@ -8,5 +8,6 @@ evaluator: null
 # The shipped ranking: grasps whose open gripper encloses the target's observed points go last;
 # sampler.collision_check=false is the paper's protocol (the evaluator's score alone).
 collision_check: true
-# Evaluator-guided refinement steps before ranking (0: the sampler's own grasps).
-refine: 0
+# Evaluator-guided refinement steps before ranking, as shipped (0: the sampler's own grasps; it
+# needs an evaluator: a checkpoint given without one samples unrefined).
+refine: 5

@@ -11,18 +11,18 @@ bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER
   local dir=$1; shift
   "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS/$dir" progress=false "$@"
 }
-# The shipped samplers as a user gets them: collision-aware ranking by the shipped evaluator,
-# with the random-10 (10 kept grasps executed at random: the sampler's own success).
-bench shipped sampler=vcgs,graspnet mode=constrained budget=100
-# The rest executes the top 10 only (benchmark.random_k=0): the random-10 of the same samples
-# is the job above's, and it halves the shake tests.
-# The paper's protocol: the same samplers ranked by the evaluator's score alone.
-bench paper sampler=vcgs,graspnet mode=constrained budget=100 sampler.collision_check=false benchmark.random_k=0
-# A budget that pays.
-bench shipped sampler=vcgs,graspnet mode=constrained budget=1000 benchmark.random_k=0
-# Evaluator-guided refinement (5 steps) before the ranking.
-bench refine sampler=vcgs,graspnet mode=constrained budget=100 sampler.refine=5 benchmark.random_k=0
-bench shipped sampler=vcgs,graspnet mode=constrained budget=10000 benchmark.random_k=0
+# The shipped samplers as a user gets them (jobs named vcgs+refine5, ...): collision-aware
+# ranking by the shipped evaluator and 5 steps of refinement (conf/sampler/vcgs.yaml).
+# Only the top 10 are executed (benchmark.random_k=0): the sampler's own success, the random-10,
+# is measured once, on its unrefined grasps (runs/collision).
+bench shipped sampler=vcgs,graspnet mode=constrained budget=100,1000 benchmark.random_k=0
+# The paper's protocol: the same samplers ranked by the evaluator's score alone (vcgs-paper).
+bench paper sampler=vcgs,graspnet mode=constrained budget=100 sampler.collision_check=false sampler.refine=0 benchmark.random_k=0
+# Collision-aware ranking without refinement (vcgs), with the random-10 at budget 100.
+bench collision sampler=vcgs,graspnet mode=constrained budget=100 sampler.refine=0
+bench collision sampler=vcgs,graspnet mode=constrained budget=1000 sampler.refine=0 benchmark.random_k=0
+# The other samplers, and the budget sweep.
 bench shipped sampler=graspnet_tai,antipodal mode=constrained budget=100 benchmark.random_k=0
+bench shipped sampler=vcgs,graspnet mode=constrained budget=10000 benchmark.random_k=0
 bench shipped sampler=vcgs,graspnet mode=constrained budget=500,5000 benchmark.random_k=0
 "$PY" -m cgs.report "$RUNS" --out experiments/table2

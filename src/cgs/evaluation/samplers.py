@@ -35,7 +35,10 @@ class LearnedSampler:
         collision_check: rank grasps whose open gripper encloses the target's observed
             points last (the shipped ranking, :class:`cgs.GraspSampler`); False is the paper's
             ranking by the evaluator alone.
-        refine: evaluator-guided refinement steps (``GraspSampler.sample(refine=...)``).
+        refine: evaluator-guided refinement steps (``GraspSampler(refine=...)``; the shipped
+            samplers take :data:`cgs.sampling.api.SHIPPED_REFINE` = 5). They need an evaluator:
+            a checkpoint given without one samples unrefined (its effective ``refine`` is 0,
+            and the job is named so).
 
     Nothing is read until :meth:`load` (or the first :meth:`sample`).
     """
@@ -46,7 +49,7 @@ class LearnedSampler:
         checkpoint: str | None = None,
         evaluator: str | None = None,
         collision_check: bool = True,
-        refine: int = 0,
+        refine: int = 5,
     ) -> None:
         if name not in LEARNED:
             raise ValueError(f"sampler.name: expected one of {list(LEARNED)}, got {name!r}")
@@ -83,7 +86,7 @@ class LearnedSampler:
                         "sampler.checkpoint=CVAE.ckpt sampler.evaluator=EVAL.ckpt"
                     ) from None
             self._sampler = GraspSampler.from_pretrained(
-                self.name, collision_check=self.collision_check
+                self.name, collision_check=self.collision_check, refine=self.refine
             )
         else:
             for key, path in (("checkpoint", self.checkpoint), ("evaluator", self.evaluator)):
@@ -93,7 +96,9 @@ class LearnedSampler:
                 Path(self.checkpoint).expanduser(),
                 evaluator=Path(self.evaluator).expanduser() if self.evaluator else None,
                 collision_check=self.collision_check,
+                refine=self.refine if self.evaluator else 0,
             )
+            self.refine = self._sampler.refine
         expected = {"vcgs": "vcgs", "graspnet": "graspnet", "graspnet_tai": "tai"}[self.name]
         if self._sampler.mode != expected:
             raise ValueError(
@@ -108,11 +113,18 @@ class LearnedSampler:
         return str(self.load()._sampler.gripper)
 
     def sample(
-        self, points: np.ndarray, target_mask: np.ndarray, num: int, seed: int = 0
+        self,
+        points: np.ndarray,
+        target_mask: np.ndarray,
+        num: int,
+        seed: int = 0,
+        plane: Any = None,
+        obstacles: Any = None,
     ) -> SampleResult:
-        """``num`` grasps in the cloud's frame, scored by the evaluator (see :class:`Sampler`)."""
+        """``num`` grasps in the cloud's frame, scored by the evaluator (see :class:`Sampler`);
+        ``plane`` and ``obstacles`` (the scene) go to :meth:`cgs.GraspSampler.sample`."""
         g = self.load()._sampler.sample(
-            points, target_mask, n=int(num), seed=int(seed), refine=self.refine
+            points, target_mask, n=int(num), seed=int(seed), plane=plane, obstacles=obstacles
         )
         return SampleResult(g.poses, g.scores, g.collides)
 

@@ -48,6 +48,11 @@ PRETRAINED: dict[str, str] = {
 }
 """Shipped checkpoints in ``cgs/pretrained/`` (each with a model card ``<name>.md``)."""
 
+SHIPPED_REFINE = 5
+"""Refinement steps of the shipped learned samplers (:meth:`GraspSampler.from_pretrained`): on
+the default benchmark set they lift vcgs's top-10 success at budget 100 from 53 to 81 %
+(``experiments/table2/``)."""
+
 SAMPLERS = ("vcgs", "graspnet", "graspnet_tai", "antipodal")
 """Names :meth:`GraspSampler.from_pretrained` accepts."""
 
@@ -229,6 +234,10 @@ class GraspSampler:
         collision_margin: clearance in metres the gripper boxes are grown by (>= 0).
         collision_min_points: observed points inside the gripper that make a collision (>= 1;
             more tolerates depth noise).
+        refine: refinement steps :meth:`sample` takes when its ``refine`` is None (>= 0; the
+            shipped samplers: 5, with an evaluator; 0 without one).
+        refine_top: at most this many grasps are refined per call, the best ones (free first,
+            then by score), so that refinement costs the same at any ``n``.
     """
 
     def __init__(
@@ -239,6 +248,8 @@ class GraspSampler:
         collision_check: bool = True,
         collision_margin: float = 0.0,
         collision_min_points: int = 1,
+        refine: int = 0,
+        refine_top: int = 100,
     ) -> None:
         from cgs.models import GraspCVAEModule, GraspEvaluatorModule
         from cgs.sampling.antipodal import AntipodalSampler
@@ -270,6 +281,12 @@ class GraspSampler:
         self.collision_check = bool(collision_check)
         self.collision_margin = check_margin(collision_margin)
         self.collision_min_points = int(collision_min_points)
+        self.refine = _check_refine(refine, evaluator is not None)
+        if isinstance(refine_top, bool) or not isinstance(refine_top, numbers.Integral):
+            raise ValueError(f"refine_top: expected an integer >= 1, got {refine_top!r}")
+        if refine_top < 1:
+            raise ValueError(f"refine_top: expected an integer >= 1, got {refine_top}")
+        self.refine_top = int(refine_top)
         if isinstance(sampler, GraspCVAEModule):
             sampler.eval()
             self.mode = sampler.input_mode
@@ -298,7 +315,8 @@ class GraspSampler:
             evaluator: rank the learned samplers' grasps with the shipped evaluator (the
                 antipodal sampler keeps its own geometric score).
             options: ``d``, ``collision_check``, ``collision_margin``,
-                ``collision_min_points`` (see the class).
+                ``collision_min_points``, ``refine`` (default :data:`SHIPPED_REFINE` with the
+                evaluator), ``refine_top`` (see the class).
         """
         from cgs.models import load_model
         from cgs.sampling.antipodal import AntipodalSampler
@@ -309,6 +327,7 @@ class GraspSampler:
             return cls(AntipodalSampler(), **options)
         model = load_model(pretrained_path(name), expected=["vcgs", "graspnet", "tai"])
         ev = load_model(pretrained_path("evaluator"), expected=["evaluator"]) if evaluator else None
+        options.setdefault("refine", SHIPPED_REFINE if ev is not None else 0)
         return cls(model, ev, **options)
 
     @classmethod
@@ -321,7 +340,8 @@ class GraspSampler:
             path: checkpoint of a vcgs, graspnet or graspnet_tai model.
             evaluator: checkpoint of an evaluator ranking the grasps, or None.
             d: on-target distance, metres.
-            options: ``collision_check``, ``collision_margin``, ``collision_min_points``.
+            options: ``collision_check``, ``collision_margin``, ``collision_min_points``,
+                ``refine``, ``refine_top`` (no refinement unless asked).
 
         Raises:
             FileNotFoundError, cgs.models.CheckpointError: missing, garbage or wrong-kind files.
@@ -353,7 +373,7 @@ class GraspSampler:
         *,
         plane: Any = None,
         obstacles: Any = None,
-        refine: int = 0,
+        refine: int | None = None,
     ) -> Grasps:
         """Sample exactly ``n`` grasps on a cloud, flagged and ready to rank.
 
@@ -369,10 +389,11 @@ class GraspSampler:
                 the object), or None: grasps reaching below it are flagged.
             obstacles: (M, 3) observed points the open gripper must not enclose, same frame;
                 None uses ``points`` (the object's own observed surface).
-            refine: gradient steps of evaluator-guided refinement (an integer >= 0; needs an
-                evaluator): each grasp moves up the evaluator's score with its center kept
-                within ``d`` of the target area, and a step into collision is refused
-                (:func:`cgs.sampling.refine.refine_grasps`).
+            refine: steps of evaluator-guided refinement (an integer >= 0; needs an
+                evaluator; None: the sampler's ``refine``, 5 for the shipped ones): the best
+                ``refine_top`` grasps move up the evaluator's score with their centers kept
+                within ``d`` of the target area, a step into collision refused and colliding
+                grasps searching free space (:func:`cgs.sampling.refine.refine_grasps`).
 
         Returns:
             :class:`Grasps` in the frame of ``points``, in sampling order, with on-target and
@@ -389,7 +410,7 @@ class GraspSampler:
         mask = _check_mask(target_mask, len(pts))
         n = _check_n(n)
         seed = _check_seed(seed)
-        steps = _check_refine(refine, self.evaluator is not None)
+        steps = self.refine if refine is None else _check_refine(refine, self.evaluator is not None)
         support = as_plane(plane)
         obs = pts if obstacles is None else _check_obstacles(obstacles)
         rng = np.random.default_rng(seed)
@@ -423,10 +444,16 @@ class GraspSampler:
             from cgs.sampling.refine import refine_grasps
 
             assert ev_pts is not None
+            # Refine the best refine_top (free first, then by score): bounded cost at any n.
+            if self.collision_check:
+                pre = self.collisions(poses, obs, support).any
+            else:
+                pre = np.zeros(len(poses), bool)
+            sel = collision_aware_order(scores, pre)[: self.refine_top]
             out = refine_grasps(
                 self.evaluator,
                 ev_pts.numpy() + centroid.astype(np.float32),
-                poses,
+                poses[sel],
                 pts[mask],
                 steps=steps,
                 d=self.d,
@@ -437,7 +464,8 @@ class GraspSampler:
                 min_points=self.collision_min_points,
                 seed=seed,
             )
-            poses, scores = out.poses, out.scores
+            poses, scores = poses.copy(), np.asarray(scores, np.float64).copy()
+            poses[sel], scores[sel] = out.poses, out.scores
         centers = np.asarray(center_points(poses, self.gripper), np.float64)
         dist, _ = cKDTree(pts[mask]).query(centers, k=1, distance_upper_bound=self.d * 1.0001)
         on_t = dist <= self.d

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from cgs.evaluation.samplers import as_result
+from cgs.evaluation.samplers import LearnedSampler, as_result
 from cgs.geometry import center_points, get_gripper, on_target
 from cgs.sampling.api import Grasps
 from cgs.sampling.scene import gripper_collisions
@@ -108,6 +108,11 @@ def sample_rounds(cfg: SampleConfig, prep: Prepared, sampler: Any) -> Sampled:
     (``cfg.max_rounds`` at most), flag them and rank them."""
     parts: list[Grasps] = []
     kept = 0
+    # A learned sampler ranks and refines against the scene itself: the plane and the points.
+    scene: dict[str, Any] = {}
+    if isinstance(sampler, LearnedSampler):
+        obstacles = prep.obstacles if cfg.cloud_collisions else np.zeros((0, 3))
+        scene = {"plane": prep.plane, "obstacles": obstacles}
     for r in range(cfg.max_rounds):
         res = as_result(
             sampler.sample(
@@ -115,6 +120,7 @@ def sample_rounds(cfg: SampleConfig, prep: Prepared, sampler: Any) -> Sampled:
                 prep.points_target,
                 round_size(cfg.n, r),
                 seed=round_seed(cfg.seed, r),
+                **scene,
             )
         )
         g = flag_grasps(

@@ -1,0 +1,4 @@
+- progress=False
+- sampler=graspnet
+- mode=constrained
+- budget=100

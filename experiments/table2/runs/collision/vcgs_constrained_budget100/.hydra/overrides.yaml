@@ -1,0 +1,4 @@
+- progress=False
+- sampler=vcgs
+- mode=constrained
+- budget=100

@@ -1,0 +1,6 @@
+- progress=False
+- sampler=graspnet
+- mode=constrained
+- budget=100
+- sampler.collision_check=False
+- benchmark.random_k=0
