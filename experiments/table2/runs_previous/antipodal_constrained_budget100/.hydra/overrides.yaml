@@ -1,4 +1,0 @@
-- progress=False
-- sampler=antipodal
-- mode=constrained
-- budget=100

@@ -1,4 +1,0 @@
-- progress=False
-- sampler=antipodal_free
-- mode=constrained
-- budget=500

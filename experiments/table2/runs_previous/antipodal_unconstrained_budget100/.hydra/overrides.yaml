@@ -1,4 +1,0 @@
-- progress=False
-- sampler=antipodal
-- mode=unconstrained
-- budget=100

@@ -1,4 +1,0 @@
-- progress=False
-- sampler=graspnet
-- mode=constrained
-- budget=10000

@@ -1,4 +1,0 @@
-- progress=False
-- sampler=graspnet_tai
-- mode=constrained
-- budget=100

@@ -1,4 +1,0 @@
-- progress=False
-- sampler=graspnet
-- mode=unconstrained
-- budget=10000

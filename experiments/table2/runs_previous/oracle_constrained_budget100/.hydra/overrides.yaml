@@ -1,4 +1,0 @@
-- progress=False
-- sampler=oracle
-- mode=constrained
-- budget=100

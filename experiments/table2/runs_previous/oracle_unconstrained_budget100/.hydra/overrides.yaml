@@ -1,4 +1,0 @@
-- progress=False
-- sampler=oracle
-- mode=unconstrained
-- budget=100

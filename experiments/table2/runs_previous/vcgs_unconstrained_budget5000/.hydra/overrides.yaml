@@ -1,4 +1,0 @@
-- progress=False
-- sampler=vcgs
-- mode=unconstrained
-- budget=5000
