@@ -102,8 +102,20 @@ def test_refinement_climbs_and_stays_on_the_area(sampler: cgs.GraspSampler) -> N
     now_hit = gripper_collisions(out.poses, pts, None).any
     moved = out.accepted > 0
     assert not (was_free & moved & now_hit).any()  # an accepted step never enters a collision
-    refined = sampler.sample(pts, mask, n=40, seed=5, refine=4)
-    assert refined.refined == 4 and refined.on_target.all()
+    # Through the sampler: geometric grasps over the whole ball, some on the area, some off.
+    from cgs.sampling.antipodal import AntipodalSampler
+
+    anti = cgs.GraspSampler(AntipodalSampler(use_target=False), sampler.evaluator)
+    raw = anti.sample(pts, mask, n=40, seed=5)
+    refined = anti.sample(pts, mask, n=40, seed=5, refine=4)
+    assert refined.refined == 4 and raw.on_target.any() and not raw.on_target.all()
+    assert refined.on_target[raw.on_target].all()  # the area's grasps stay on it
+    off = ~raw.on_target  # the others are left as sampled, not brought onto the area
+    np.testing.assert_allclose(refined.poses[off], raw.poses[off])
+    top = cgs.GraspSampler(anti.sampler, sampler.evaluator, refine=4, refine_top=3)
+    few = top.sample(pts, mask, n=40, seed=5)  # the sampler's own default, 3 grasps refined
+    moved = np.abs(few.poses - raw.poses).reshape(40, -1).max(axis=1) > 1e-9
+    assert moved.sum() <= 3 and few.refined == 4
 
 
 @pytest.mark.parametrize(

@@ -236,8 +236,9 @@ class GraspSampler:
             more tolerates depth noise).
         refine: refinement steps :meth:`sample` takes when its ``refine`` is None (>= 0; the
             shipped samplers: 5, with an evaluator; 0 without one).
-        refine_top: at most this many grasps are refined per call, the best ones (free first,
-            then by score), so that refinement costs the same at any ``n``.
+        refine_top: at most this many grasps are refined per call: the best-scored ones on the
+            target area (grasps off it are left as sampled), so that refinement costs the same
+            at any ``n``.
     """
 
     def __init__(
@@ -390,10 +391,11 @@ class GraspSampler:
             obstacles: (M, 3) observed points the open gripper must not enclose, same frame;
                 None uses ``points`` (the object's own observed surface).
             refine: steps of evaluator-guided refinement (an integer >= 0; needs an
-                evaluator; None: the sampler's ``refine``, 5 for the shipped ones): the best
-                ``refine_top`` grasps move up the evaluator's score with their centers kept
-                within ``d`` of the target area, a step into collision refused and colliding
-                grasps searching free space (:func:`cgs.sampling.refine.refine_grasps`).
+                evaluator; None: the sampler's ``refine``, 5 for the shipped ones): the
+                ``refine_top`` best-scored grasps on the target area move up the evaluator's
+                score with their centers kept within ``d`` of it, a step into collision refused
+                and colliding grasps searching free space
+                (:func:`cgs.sampling.refine.refine_grasps`).
 
         Returns:
             :class:`Grasps` in the frame of ``points``, in sampling order, with on-target and
@@ -440,16 +442,18 @@ class GraspSampler:
         else:
             poses = g.double().numpy()
         poses[:, :3, 3] += centroid
-        if steps:
+        if steps and len(pts[mask]):
             from cgs.sampling.refine import refine_grasps
 
             assert ev_pts is not None
-            # Refine the best refine_top (free first, then by score): bounded cost at any n.
-            if self.collision_check:
-                pre = self.collisions(poses, obs, support).any
-            else:
-                pre = np.zeros(len(poses), bool)
-            sel = collision_aware_order(scores, pre)[: self.refine_top]
+            # Refine the refine_top best-scored grasps on the area (colliding ones included:
+            # refinement moves them into free space), so the cost is bounded at any n; grasps
+            # off the area are left as sampled (refinement keeps an area's grasps on it, it
+            # does not bring others onto it).
+            c0 = np.asarray(center_points(poses, self.gripper), np.float64)
+            d0, _ = cKDTree(pts[mask]).query(c0, k=1, distance_upper_bound=self.d * 1.0001)
+            on0 = np.flatnonzero(d0 <= self.d)
+            sel = on0[np.argsort(-np.asarray(scores)[on0], kind="stable")[: self.refine_top]]
             out = refine_grasps(
                 self.evaluator,
                 ev_pts.numpy() + centroid.astype(np.float32),

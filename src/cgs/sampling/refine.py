@@ -146,6 +146,9 @@ def refine_grasps(
     g0 = np.asarray(poses, np.float64)
     if g0.ndim != 3 or g0.shape[1:] != (4, 4):
         raise ValueError(f"poses: expected (G, 4, 4), got {g0.shape}")
+    if not len(g0):  # nothing to refine
+        empty = np.zeros(0)
+        return Refined(g0.copy(), empty, empty, np.zeros(0, np.int64))
     tgt = np.asarray(target_points, np.float64).reshape(-1, 3)
     if not len(tgt):
         raise ValueError("target_points: expected at least one target point, got none")

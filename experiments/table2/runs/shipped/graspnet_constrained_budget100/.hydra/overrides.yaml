@@ -1,6 +1,0 @@
-- progress=False
-- sampler=graspnet
-- mode=constrained
-- budget=100
-- sampler.refine=5
-- benchmark.random_k=0
