@@ -26,7 +26,11 @@ ORDER = ("vcgs", "graspnet", "graspnet_tai", "antipodal", "antipodal_free", "ora
 
 
 def _model_key(name: str) -> tuple[int, str]:
-    return (ORDER.index(name) if name in ORDER else len(ORDER), name)
+    """Sort key: the sampler's place in :data:`ORDER`, its ranking variants (``vcgs+refine5``,
+    ``vcgs-paper``) beside it."""
+    base = name.split("+")[0]
+    base = base[: -len("-paper")] if base.endswith("-paper") else base
+    return (ORDER.index(base) if base in ORDER else len(ORDER), name)
 
 
 def collect(root: str | Path) -> list[dict[str, Any]]:
