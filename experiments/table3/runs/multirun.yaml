@@ -134,7 +134,7 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /work/adopt
+    cwd: /work/main
     config_sources:
     - path: hydra.conf
       schema: pkg
@@ -168,6 +168,7 @@ benchmark:
   split: test
   num_areas: 140
   top_k: 10
+  random_k: 10
   on_target_d: 0.02
   match_d: 0.02
   match_deg: 30.0
@@ -197,6 +198,8 @@ sampler:
   name: vcgs
   checkpoint: null
   evaluator: null
+  collision_check: true
+  refine: 5
 sim:
   name: paper
   timestep: 0.002

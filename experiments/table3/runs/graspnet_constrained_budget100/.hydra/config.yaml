@@ -3,6 +3,7 @@ benchmark:
   split: test
   num_areas: 140
   top_k: 10
+  random_k: 10
   on_target_d: 0.02
   match_d: 0.02
   match_deg: 30.0
@@ -32,6 +33,8 @@ sampler:
   name: graspnet
   checkpoint: null
   evaluator: null
+  collision_check: true
+  refine: 5
 sim:
   name: paper
   timestep: 0.002

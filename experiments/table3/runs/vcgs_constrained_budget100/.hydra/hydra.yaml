@@ -134,7 +134,7 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /work/adopt
+    cwd: /work/main
     config_sources:
     - path: hydra.conf
       schema: pkg
@@ -145,7 +145,7 @@ hydra:
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/adopt/experiments/table3/runs/vcgs_constrained_budget100
+    output_dir: /work/main/experiments/table3/runs/vcgs_constrained_budget100
     choices:
       debug: null
       experiment: null
