@@ -2,7 +2,7 @@ hydra:
   run:
     dir: runs/benchmark/${hydra:runtime.choices.sampler}_${mode}_budget${budget}
   sweep:
-    dir: experiments/table2/runs/shipped
+    dir: experiments/table2/runs/collision
     subdir: ${hydra:runtime.choices.sampler}_${mode}_budget${budget}
   launcher:
     _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
@@ -110,18 +110,19 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweep.dir=experiments/table2/runs/shipped
+    - hydra.sweep.dir=experiments/table2/runs/collision
     - hydra.mode=MULTIRUN
     task:
     - progress=false
     - sampler=vcgs,graspnet
     - mode=constrained
     - budget=1000
+    - sampler.refine=0
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.random_k=0,budget=1000,mode=constrained,progress=false,sampler=vcgs,graspnet
+    override_dirname: benchmark.random_k=0,budget=1000,mode=constrained,progress=false,sampler.refine=0,sampler=vcgs,graspnet
     id: ???
     num: ???
     config_name: benchmark

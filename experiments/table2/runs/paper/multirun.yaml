@@ -118,11 +118,12 @@ hydra:
     - mode=constrained
     - budget=100
     - sampler.collision_check=false
+    - sampler.refine=0
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.random_k=0,budget=100,mode=constrained,progress=false,sampler.collision_check=false,sampler=vcgs,graspnet
+    override_dirname: benchmark.random_k=0,budget=100,mode=constrained,progress=false,sampler.collision_check=false,sampler.refine=0,sampler=vcgs,graspnet
     id: ???
     num: ???
     config_name: benchmark

@@ -2,3 +2,4 @@
 - sampler=graspnet
 - mode=constrained
 - budget=100
+- sampler.refine=0

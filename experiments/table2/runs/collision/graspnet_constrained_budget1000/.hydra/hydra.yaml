@@ -2,7 +2,7 @@ hydra:
   run:
     dir: runs/benchmark/${hydra:runtime.choices.sampler}_${mode}_budget${budget}
   sweep:
-    dir: experiments/table2/runs/shipped
+    dir: experiments/table2/runs/collision
     subdir: ${hydra:runtime.choices.sampler}_${mode}_budget${budget}
   launcher:
     _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
@@ -110,18 +110,19 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweep.dir=experiments/table2/runs/shipped
+    - hydra.sweep.dir=experiments/table2/runs/collision
     - hydra.mode=MULTIRUN
     task:
     - progress=False
     - sampler=graspnet
     - mode=constrained
     - budget=1000
+    - sampler.refine=0
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.random_k=0,budget=1000,mode=constrained,progress=False,sampler=graspnet
+    override_dirname: benchmark.random_k=0,budget=1000,mode=constrained,progress=False,sampler.refine=0,sampler=graspnet
     id: '1'
     num: 1
     config_name: benchmark
@@ -146,7 +147,7 @@ hydra:
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/main/experiments/table2/runs/shipped/graspnet_constrained_budget1000
+    output_dir: /work/main/experiments/table2/runs/collision/graspnet_constrained_budget1000
     choices:
       debug: null
       experiment: null

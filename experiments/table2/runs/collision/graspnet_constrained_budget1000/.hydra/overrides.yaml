@@ -2,4 +2,5 @@
 - sampler=graspnet
 - mode=constrained
 - budget=1000
+- sampler.refine=0
 - benchmark.random_k=0

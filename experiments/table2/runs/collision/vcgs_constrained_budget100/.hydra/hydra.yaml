@@ -2,7 +2,7 @@ hydra:
   run:
     dir: runs/benchmark/${hydra:runtime.choices.sampler}_${mode}_budget${budget}
   sweep:
-    dir: experiments/table2/runs/shipped
+    dir: experiments/table2/runs/collision
     subdir: ${hydra:runtime.choices.sampler}_${mode}_budget${budget}
   launcher:
     _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
@@ -110,17 +110,18 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweep.dir=experiments/table2/runs/shipped
+    - hydra.sweep.dir=experiments/table2/runs/collision
     - hydra.mode=MULTIRUN
     task:
     - progress=False
     - sampler=vcgs
     - mode=constrained
     - budget=100
+    - sampler.refine=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: budget=100,mode=constrained,progress=False,sampler=vcgs
+    override_dirname: budget=100,mode=constrained,progress=False,sampler.refine=0,sampler=vcgs
     id: '0'
     num: 0
     config_name: benchmark
@@ -145,7 +146,7 @@ hydra:
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/main/experiments/table2/runs/shipped/vcgs_constrained_budget100
+    output_dir: /work/main/experiments/table2/runs/collision/vcgs_constrained_budget100
     choices:
       debug: null
       experiment: null

@@ -2,3 +2,4 @@
 - sampler=vcgs
 - mode=constrained
 - budget=100
+- sampler.refine=0

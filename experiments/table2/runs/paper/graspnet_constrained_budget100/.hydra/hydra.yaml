@@ -118,11 +118,12 @@ hydra:
     - mode=constrained
     - budget=100
     - sampler.collision_check=False
+    - sampler.refine=0
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.random_k=0,budget=100,mode=constrained,progress=False,sampler.collision_check=False,sampler=graspnet
+    override_dirname: benchmark.random_k=0,budget=100,mode=constrained,progress=False,sampler.collision_check=False,sampler.refine=0,sampler=graspnet
     id: '1'
     num: 1
     config_name: benchmark

@@ -3,4 +3,5 @@
 - mode=constrained
 - budget=100
 - sampler.collision_check=False
+- sampler.refine=0
 - benchmark.random_k=0

@@ -1,0 +1,9 @@
+- sampler=graspnet
+- sampler.checkpoint=src/cgs/pretrained/graspnet.ckpt
+- sampler.evaluator=runs/weights_5a38afa/evaluator.ckpt
+- sampler.collision_check=false
+- sampler.refine=0
+- mode=constrained
+- budget=100
+- benchmark.random_k=0
+- progress=false
