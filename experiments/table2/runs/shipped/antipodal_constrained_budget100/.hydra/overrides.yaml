@@ -1,0 +1,5 @@
+- progress=False
+- sampler=antipodal
+- mode=constrained
+- budget=100
+- benchmark.random_k=0

@@ -1,0 +1,5 @@
+- progress=False
+- sampler=graspnet_tai
+- mode=constrained
+- budget=100
+- benchmark.random_k=0
