@@ -1,0 +1,5 @@
+- progress=False
+- sampler=graspnet
+- mode=constrained
+- budget=500
+- benchmark.random_k=0

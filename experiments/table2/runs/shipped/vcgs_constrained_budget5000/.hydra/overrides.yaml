@@ -1,0 +1,5 @@
+- progress=False
+- sampler=vcgs
+- mode=constrained
+- budget=5000
+- benchmark.random_k=0
