@@ -6,10 +6,11 @@ for each architecture, a VCGS sampler and an evaluator with the default configs
 depend on them) go through ``cgs.GraspSampler.sample`` (door checks, centring, resampling,
 sampling, scoring, on-target test, collision check: the shipped ranking) for n grasps; the
 median of ``--repeats`` runs after one warm-up is reported. The one-pass network is also timed
-without the collision check (``collision_check=False``: the paper's ranking) and with 5 steps
-of refinement (``refine=5``). Prints a table, then as its last line one JSON object with
+without the collision check (``collision_check=False``: the paper's ranking), and the shipped
+vcgs + evaluator with and without its 5 steps of refinement (random weights rarely reach the
+target area, where refinement works). Prints a table, then as its last line one JSON object with
 ``t100_paper``, ``t1000_paper``, ``t100_fast``, ``t1000_fast``, ``t10000_fast``,
-``t<n>_fast_nocheck``, ``t<n>_fast_refine5`` (seconds) and ``speedup_1000`` (paper / fast at
+``t<n>_fast_nocheck``, ``t<n>_fast_shipped_norefine``, ``t<n>_fast_shipped_refine5`` (seconds) and ``speedup_1000`` (paper / fast at
 1000), plus the load average and thread count.
 """
 
@@ -64,7 +65,6 @@ def main() -> None:
         ("paper", "", True, 0, (100, 1000)),
         ("fast", "", True, 0, (100, 1000, 10000)),
         ("fast", "_nocheck", False, 0, (100, 1000, 10000)),
-        ("fast", "_refine5", True, 5, (100, 1000)),
     ]
     print(
         f"cloud: {len(pts)} points, target area {mask.mean():.0%} of them; threads {args.threads}"
@@ -86,6 +86,15 @@ def main() -> None:
             t = median_time(sampler, pts, mask, n, args.repeats, refine)
             res[f"t{n}_{arch}{variant}"] = round(t, 4)
             print(f"{arch:<6} {what:<20} {n:>6} {t:>9.4f} {n / t:>9.0f}", flush=True)
+    # Refinement moves the grasps on the target area, which random weights rarely reach: it is
+    # timed with the shipped weights (vcgs + evaluator), with and without it.
+    shipped = cgs.GraspSampler.from_pretrained("vcgs")
+    for refine, variant in ((0, "_shipped_norefine"), (5, "_shipped_refine5")):
+        for n in (100, 1000):
+            t = median_time(shipped, pts, mask, n, args.repeats, refine)
+            res[f"t{n}_fast{variant}"] = round(t, 4)
+            what = f"shipped, refine {refine}"
+            print(f"{'fast':<6} {what:<20} {n:>6} {t:>9.4f} {n / t:>9.0f}", flush=True)
     res["speedup_1000"] = round(res["t1000_paper"] / res["t1000_fast"], 1)
     res["load_average_1min"] = os.getloadavg()[0]
     res["threads"] = args.threads
