@@ -29,13 +29,13 @@ from pathlib import Path
 
 import numpy as np
 
-from cgs.data.objects.acronym import load_acronym
 from cgs.geometry import get_gripper
-from cgs.sim import Outcome, SimObject, load_sim_config
+from cgs.sim import Outcome, load_sim_config
 from cgs.sim.config import SimConfig
 from cgs.sim.episode import TrialFigures, run_trial
 from cgs.sim.model import SceneModel, build_model
 from cgs.sim.scenes import box_object, box_side_grasps
+from cgs.simbench import bench_mug
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -89,23 +89,6 @@ def compare(
     return cpu, rows
 
 
-def mug(grasps: int, data: Path) -> tuple[SimObject, np.ndarray] | None:
-    """The ACRONYM mug of ``make bench-sim`` and its ``grasps`` seed-0 random grasps."""
-    h5s = sorted((data / "grasps").glob("*.h5")) if data.is_dir() else []
-    if not h5s:
-        return None
-    d = load_acronym(h5s[0], data / "meshes")
-    obj = SimObject.from_mesh(
-        d["mesh"],
-        d["name"],
-        mass=d["mass"],
-        friction=d["friction"] or 1.0,
-        com=d["com"],
-        inertia=d["inertia"],
-    )
-    return obj, d["grasps"][np.random.default_rng(0).permutation(len(d["grasps"]))[:grasps]]
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--before", default=BEFORE)
@@ -118,7 +101,7 @@ def main() -> None:
     cfg = load_sim_config(args.preset)
     paths = {f"before ({args.before[:7]})": trial_at(args.before), "after": run_trial}
     cases = [("box", box_object(), box_side_grasps(args.grasps, seed=0))]
-    m = mug(args.grasps, Path(args.acronym))
+    m = bench_mug(Path(args.acronym), args.grasps)
     if m is not None:
         cases.append(("mug", *m))
     lines = [

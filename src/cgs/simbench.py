@@ -27,6 +27,24 @@ from cgs.sim.bench import bench_primitive, time_grasps
 DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "acronym"
 
 
+def bench_mug(data: Path, grasps: int) -> tuple[SimObject, np.ndarray] | None:
+    """The ACRONYM mug under ``data`` (``grasps/*.h5``, ``meshes/``) as a simulated object and
+    ``grasps`` of its grasps in a seed-0 random order; None where the sample is absent."""
+    h5s = sorted((data / "grasps").glob("*.h5")) if data.is_dir() else []
+    if not h5s:
+        return None
+    d = load_acronym(h5s[0], data / "meshes")
+    obj = SimObject.from_mesh(
+        d["mesh"],
+        d["name"],
+        mass=d["mass"],
+        friction=d["friction"] or 1.0,
+        com=d["com"],
+        inertia=d["inertia"],
+    )
+    return obj, d["grasps"][np.random.default_rng(0).permutation(len(d["grasps"]))[:grasps]]
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--grasps", type=int, default=400)
@@ -41,21 +59,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     out = bench_primitive(args.grasps, args.workers, args.preset)
     out["grasps_per_s_mesh"] = None
     data = Path(args.acronym)
-    h5s = sorted((data / "grasps").glob("*.h5")) if data.is_dir() else []
-    if h5s:
-        d = load_acronym(h5s[0], data / "meshes")
-        obj = SimObject.from_mesh(
-            d["mesh"],
-            d["name"],
-            mass=d["mass"],
-            friction=d["friction"] or 1.0,
-            com=d["com"],
-            inertia=d["inertia"],
-        )
-        g = d["grasps"][np.random.default_rng(0).permutation(len(d["grasps"]))[: args.grasps]]
+    mug = bench_mug(data, args.grasps)
+    if mug is not None:
+        obj, g = mug
         rate, summ = time_grasps(obj, g, load_sim_config(args.preset), args.workers)
         print(
-            f"mesh ({d['name']}, {len(obj.parts)} hulls): {rate:.1f} grasps/s over {len(g)} "
+            f"mesh ({obj.name}, {len(obj.parts)} hulls): {rate:.1f} grasps/s over {len(g)} "
             f"grasps, success {summ['success_rate']:.2f}, unstable {summ['unstable']}; "
             f"{summ['grasps_per_cpu_s']:.1f} grasps per CPU second, "
             f"{summ['steps_per_trial']:.0f} steps per trial"
