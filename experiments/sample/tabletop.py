@@ -55,7 +55,7 @@ def main() -> None:
 
     from cgs.sample import run
     from cgs.schemas import register_all
-    from cgs.sim import SimObject, evaluate_grasps, load_sim_config
+    from cgs.sim import Outcome, SimObject, evaluate_grasps, load_sim_config
 
     register_all()
     sim = load_sim_config("paper")
@@ -95,6 +95,7 @@ def main() -> None:
             best_cam = z["poses"][z["kept"]][:TOP_K]
             T_obj_cam = np.linalg.inv(view.T_world_obj) @ view.T_world_cam
             held = 0
+            failed = {"dropped": 0, "initial_collision": 0, "empty": 0, "unstable": 0}
             if len(best_cam):
                 assert asset.parts is not None  # built-in objects are exact primitives
                 obj = SimObject.from_primitives(
@@ -106,6 +107,9 @@ def main() -> None:
                 )
                 res = evaluate_grasps(obj, T_obj_cam @ best_cam, sim, workers=2, progress=False)
                 held = int(np.asarray(res.success).sum())
+                failed = {
+                    k: int((np.asarray(res.outcome) == Outcome[k.upper()]).sum()) for k in failed
+                }
             rows.append(
                 {
                     "object": asset.name,
@@ -118,6 +122,7 @@ def main() -> None:
                     "dropped": s["dropped"],
                     "executed": len(best_cam),
                     "held": held,
+                    "failed": failed,
                     "prepare_s": s["prepare_s"],
                     "sample_s": s["sample_s"],
                     "run_s": round(wall, 2),
@@ -125,6 +130,10 @@ def main() -> None:
             )
             print(rows[-1], flush=True)
     write_report(rows)
+
+
+FAILS = ("initial_collision", "empty", "dropped", "unstable")
+"""Shake-test outcomes other than success, as the report counts them."""
 
 
 def write_report(rows: list[dict]) -> None:
@@ -143,18 +152,23 @@ def write_report(rows: list[dict]) -> None:
         f"**{five} of {len(rows)} images with >= 5 kept grasps; {held} of {executed} executed "
         f"grasps held ({100 * held / max(executed, 1):.0f} %).** Median sample time "
         f"{np.median([r['sample_s'] for r in rows]):.2f} s, prepare "
-        f"{np.median([r['prepare_s'] for r in rows]):.2f} s per image (CPU, the shared 2 cores).",
+        f"{np.median([r['prepare_s'] for r in rows]):.2f} s per image (CPU, the shared 2 cores). "
+        "The others failed as: "
+        + ", ".join(f"{k.replace('_', ' ')} {sum(r['failed'][k] for r in rows)}" for k in FAILS)
+        + ".",
         "",
         "| object | camera (m) | plane | object points | rounds | sampled | kept | dropped: off "
-        "target / plane / points | held / executed | prepare (s) | sample (s) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "target / plane / points | held / executed | failed: collision / empty / dropped | "
+        "prepare (s) | sample (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        d = r["dropped"]
+        d, f = r["dropped"], r["failed"]
         lines.append(
             f"| {r['object']} | {r['camera_m']} | {r['plane']} | {r['object_points']} | "
             f"{r['rounds']} | {r['sampled']} | {r['kept']} | {d['off_target']} / {d['plane']} / "
-            f"{d['points']} | {r['held']} / {r['executed']} | {r['prepare_s']} | {r['sample_s']} |"
+            f"{d['points']} | {r['held']} / {r['executed']} | {f['initial_collision']} / "
+            f"{f['empty']} / {f['dropped']} | {r['prepare_s']} | {r['sample_s']} |"
         )
     (HERE / "tabletop.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
