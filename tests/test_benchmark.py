@@ -55,7 +55,17 @@ def test_table2_job_metrics_and_skip_on_rerun(
         assert sel.sum() == int(r["executed"]) and ex["success"][sel].sum() == int(r["successes"])
     # What became of every executed grasp, and the sampler's own (random kept) success.
     counts = {k: v["count"] for k, v in m["outcomes"].items()}
-    assert set(counts) == {"success", "dropped", "initial_collision", "empty", "unstable"}
+    assert set(counts) == {
+        "success",
+        "dropped",
+        "initial_collision",
+        "empty",
+        "unstable",
+        "table_collision",
+    }
+    assert counts["table_collision"] == 0  # free views only: no table
+    assert set(m["by_view_kind"]) == {"free"} and set(m["by_family_split"]) == {"seen"}
+    assert m["by_view_kind"]["free"]["n_targets"] == 4
     assert sum(counts.values()) == m["n_executed"]
     assert counts["success"] == sum(int(r["successes"]) for r in rows)
     for r in rows:
@@ -299,3 +309,91 @@ def test_launcher_configs_compose(hydra_ctx: None, launcher: str, cls: str) -> N
     if launcher == "local":
         assert cfg.hydra.launcher.n_jobs == 2
         assert get_class(target).__name__ == cls  # the plugin is installed (a dependency)
+
+
+@pytest.fixture(scope="module")
+def table_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """3 builtin objects, 1 free + 2 tabletop views each, geometric labels."""
+    import dataclasses
+
+    from cgs.data.pipeline import generate
+    from cgs.data.testing import tiny_config
+
+    cfg = tiny_config(tmp_path_factory.mktemp("table") / "t.zarr", label="geometric", views=1)
+    cfg = dataclasses.replace(cfg, render=dataclasses.replace(cfg.render, tabletop_views=2))
+    generate(cfg)
+    return Path(cfg.out)
+
+
+def test_tabletop_views_are_scored_apart_and_grasps_below_the_table_fail(
+    hydra_ctx: None, table_store: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """benchmark.views picks the kind of view; a tabletop view's plane reaches the sampler, and
+    an executed grasp through the table fails as table_collision without being simulated."""
+    from cgs.data import CongStore
+    from cgs.evaluation import protocol
+    from cgs.evaluation.targets import select_targets
+
+    store = CongStore(table_store)
+    planes: list = []
+    real_sample = protocol._sample
+
+    def spy(sampler, t, num, seed):  # the plane handed on; the table raised over the object
+        planes.append(t.plane)
+        if t.plane is not None:
+            t.plane = np.asarray(t.plane, float) - [0.0, 0.0, 0.0, 1.0]  # 1 m up: all below it
+        return real_sample(sampler, t, num, seed)
+
+    monkeypatch.setattr(protocol, "_sample", spy)
+    fast = ["budget=10", "benchmark.split=all", "benchmark.num_areas=1000"]
+    table = _run(
+        table_store, tmp_path / "t", "sampler=antipodal", "benchmark.views=tabletop", *fast
+    )
+    assert planes and all(p is not None for p in planes)
+    assert set(table["by_view_kind"]) == {"tabletop"}
+    picked = select_targets(store, "all", 1000, "constrained", "tabletop")
+    n_table = sum(len(v) for v in picked.values())
+    assert table["n_targets"] == n_table
+    assert table["outcomes"]["table_collision"]["count"] == table["n_executed"] > 0
+    assert table["success_rate"]["value"] == 0.0
+    planes.clear()
+    free = _run(table_store, tmp_path / "f", "sampler=antipodal", "benchmark.views=free", *fast)
+    assert planes and all(p is None for p in planes)
+    assert set(free["by_view_kind"]) == {"free"}
+    assert free["outcomes"]["table_collision"]["count"] == 0
+    both = _run(table_store, tmp_path / "a", "sampler=oracle", *fast)
+    assert set(both["by_view_kind"]) == {"free", "tabletop"}
+    assert both["n_targets"] == free["n_targets"] + table["n_targets"]
+    with pytest.raises(ValueError, match=r"benchmark\.views"):
+        _run(table_store, tmp_path / "x", "sampler=antipodal", "benchmark.views=side", *fast)
+
+
+def test_a_set_without_tabletop_views_refuses_views_tabletop(
+    hydra_ctx: None, tiny_store: Path, tmp_path: Path
+) -> None:
+    with pytest.raises(ValueError, match=r"benchmark.views: expected tabletop views"):
+        _run(tiny_store, tmp_path / "j", "sampler=antipodal", "benchmark.views=tabletop")
+
+
+def test_the_job_key_holds_the_weights(
+    hydra_ctx: None, tiny_store: Path, tmp_path: Path, untrained_checkpoints: dict
+) -> None:
+    """A finished job is skipped on rerun only while the weights it ran are the same files."""
+    from hydra import compose
+
+    from cgs.benchmark import job_key
+    from cgs.data import CongStore
+    from cgs.evaluation.samplers import LearnedSampler
+
+    store = CongStore(tiny_store)
+    ckpt, ev = untrained_checkpoints["vcgs"], untrained_checkpoints["evaluator"]
+    cfg = compose("benchmark", overrides=[f"store={tiny_store}", f"sampler.checkpoint={ckpt}"])
+    a = LearnedSampler("vcgs", checkpoint=str(ckpt), evaluator=str(ev))
+    assert set(a.weights()) == {"cvae", "evaluator"}
+    changed = tmp_path / "changed.ckpt"
+    changed.write_bytes(Path(ckpt).read_bytes() + b"\0")
+    b = LearnedSampler("vcgs", checkpoint=str(changed), evaluator=str(ev))
+    assert a.weights()["evaluator"] == b.weights()["evaluator"]
+    assert a.weights()["cvae"] != b.weights()["cvae"]
+    assert job_key(cfg, store, 100, 0, a) == job_key(cfg, store, 100, 0, a)
+    assert job_key(cfg, store, 100, 0, a) != job_key(cfg, store, 100, 0, b)

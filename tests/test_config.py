@@ -32,6 +32,7 @@ HOST = {
     "benchmark": "benchmark",
     "sampler": "benchmark",
     "benchmark_set": "benchmark",
+    "train_store": "train",
     "target": "sample",
 }
 
@@ -93,8 +94,8 @@ def test_group_option_composes_and_instantiates(
         # No GPU here: instantiate the rest of the config on the CPU.
         overrides += ["trainer.accelerator=cpu", "trainer.precision=32-true"]
     cfg = _resolve_runtime(_compose(host, overrides), tmp_path)
-    node = cfg[group]
-    if group == "benchmark_set":
+    node = cfg["store" if group == "train_store" else group]  # train_store: @package store
+    if group in ("benchmark_set", "train_store"):
         # A store description (cgs.generate's fields): building its config validates it.
         from cgs.train import store_config
 

@@ -1,11 +1,13 @@
 """Rebuild the shipped models from nothing: ``make pretrained``.
 
-1. The default built-in store (``store`` in ``conf/train.yaml``) is generated on first use by
-   ``python -m cgs.train`` (resumable, cached in ``~/.cache/cgs/stores/``). Beside it, the
+1. The default training store (``conf/train_store/procedural100.yaml``: 100 procedural objects
+   of the 31 families that are not held out, free and tabletop views) is generated on first use
+   by ``python -m cgs.train`` (resumable, cached in ``~/.cache/cgs/stores/``). Beside it, the
+   48 built-in objects (``conf/train_store/builtin48.yaml``, :data:`BUILTIN_STORE`) and the
    ACRONYM sample (``--acronym``, default ``../shared/data/acronym``: the mug with its 2000
-   FleX-labelled grasps) becomes a second store with the same views and target areas
-   (:data:`ACRONYM_STORE`), served with the first through ``data.extra_paths``; without the
-   folder the models train on the built-in store alone (said in the log and the cards).
+   FleX-labelled grasps, :data:`ACRONYM_STORE`) are served through ``data.extra_paths``;
+   without the ACRONYM folder the models train on the generated stores alone (said in the log
+   and the cards).
 2. Each model trains with the command printed (and written into its model card), in a fixed run
    folder ``runs/pretrained/<model>``: rerunning after an interruption resumes from its
    ``last.ckpt``; a finished model is skipped.
@@ -66,6 +68,9 @@ MODEL_OVERRIDES = {
 """Per-model ``cgs.train`` overrides: the evaluator's per-grasp head is cheap beside its
 backbone pass, so 512 grasps per cloud give it 3x the examples per second of 128."""
 
+BUILTIN_STORE = "builtin48"
+"""``conf/train_store/<name>.yaml`` of the store of built-in objects served beside the default."""
+
 ACRONYM_STORE = "~/.cache/cgs/stores/acronym-mug-v3"
 """Where the ACRONYM sample's store is cached (``python -m cgs.generate objects=acronym ...``)."""
 
@@ -96,13 +101,40 @@ def acronym_store(root: Path, env: dict[str, str]) -> Path | None:
     return out
 
 
+def builtin_store(env: dict[str, str]) -> str:
+    """Build (or reuse) the store of :data:`BUILTIN_STORE`; returns its path as configured."""
+    from omegaconf import OmegaConf
+
+    node = OmegaConf.load(REPO / "conf" / "train_store" / f"{BUILTIN_STORE}.yaml")
+    code = (
+        "import logging, sys; from omegaconf import OmegaConf; from cgs.train import ensure_store; "
+        "logging.basicConfig(level=logging.INFO); "
+        "ensure_store(OmegaConf.create(sys.argv[1]))"
+    )
+    cmd = [sys.executable, "-c", code, json.dumps(OmegaConf.to_container(node))]
+    print(f"$ (the store of conf/train_store/{BUILTIN_STORE}.yaml at {node.path})", flush=True)
+    subprocess.run(cmd, cwd=REPO, env=env, check=True)
+    return str(node.path)
+
+
+def main_store() -> Path:
+    """The default training store's path (``conf/train_store/procedural100.yaml``)."""
+    from omegaconf import OmegaConf
+
+    defaults = OmegaConf.to_container(OmegaConf.load(REPO / "conf" / "train.yaml").defaults)
+    name = next(d["train_store"] for d in defaults if isinstance(d, dict) and "train_store" in d)
+    node = OmegaConf.load(REPO / "conf" / "train_store" / f"{name}.yaml")
+    return Path(str(node.path)).expanduser()
+
+
 def onpolicy_grasps(out: Path, env: dict[str, str], args: argparse.Namespace) -> Path:
-    """Label the shipped samplers' own grasps on the default store (resumes; see ONPOLICY)."""
+    """Label the trained samplers' own grasps on the default store (resumes; see ONPOLICY).
+    The store must exist: the samplers' training built it."""
     cmd = [
         sys.executable,
         "-m",
         "cgs.data.onpolicy",
-        str(Path("~/.cache/cgs/stores/builtin48-v3").expanduser()),
+        str(main_store()),
         str(out),
         "--samplers",
         *ONPOLICY["samplers"],
@@ -290,9 +322,10 @@ def main() -> None:
     env.setdefault("MALLOC_MMAP_MAX_", "0")
     env.setdefault("MALLOC_TRIM_THRESHOLD_", "100000000000")
     env.setdefault("WANDB_MODE", "offline")
-    extra = acronym_store(Path(args.acronym), env)
-    if extra is not None:
-        args.extra = [f'data.extra_paths=["{ACRONYM_STORE}"]', *args.extra]
+    extras = [builtin_store(env)]
+    if acronym_store(Path(args.acronym), env) is not None:
+        extras.append(ACRONYM_STORE)
+    args.extra = [f"data.extra_paths={json.dumps(extras)}", *args.extra]
     for name in args.models:
         run_dir = Path(args.runs) / name
         if name == "evaluator":

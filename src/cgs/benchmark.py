@@ -112,8 +112,10 @@ def open_store(cfg: DictConfig) -> Any:
     return CongStore(ensure_store(node, command="python -m cgs.benchmark (its benchmark set)"))
 
 
-def job_key(cfg: DictConfig, store: Any, budget: int, seed: int) -> str:
-    """A hash of everything that decides a job's results (store, sampler, protocol, sim)."""
+def job_key(cfg: DictConfig, store: Any, budget: int, seed: int, sampler: Any = None) -> str:
+    """A hash of everything that decides a job's results (store, sampler and its weights,
+    protocol, sim)."""
+    weights = getattr(sampler, "weights", None)
     parts = {
         "store": str(Path(store.path).resolve()),
         "store_config": store.attrs.get("config_hash"),
@@ -124,6 +126,8 @@ def job_key(cfg: DictConfig, store: Any, budget: int, seed: int) -> str:
         "budget": budget,
         "seed": seed,
     }
+    if callable(weights):
+        parts["weights"] = weights()
     return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -168,13 +172,13 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     # may the default set be generated.
     store = open_store(cfg) if cfg.get("store") is not None else None
     if store is not None:
-        targets = select_targets(store, bench.split, bench.num_areas, mode)
+        targets = select_targets(store, bench.split, bench.num_areas, mode, bench.views)
     sampler = prepare_sampler(instantiate(cfg.sampler))
     if store is None:
         store = open_store(cfg)
-        targets = select_targets(store, bench.split, bench.num_areas, mode)
+        targets = select_targets(store, bench.split, bench.num_areas, mode, bench.views)
     out = Path(cfg.out) if cfg.get("out") else Path(HydraConfig.get().runtime.output_dir)
-    key = job_key(cfg, store, budget, seed)
+    key = job_key(cfg, store, budget, seed, sampler)
     if not cfg.get("force") and (old := _finished(out, key)) is not None:
         print(f"{out}: finished already (same configuration); skipped (force=true reruns it)")
         return {**old, "skipped": True}
@@ -288,6 +292,17 @@ def main(cfg: DictConfig) -> float:
         f"{m['n_targets']} targets ({m['n_objects']} objects), kept {k['value']:.3f}, coverage "
         f"{m['coverage']['value']:.3f}, {1000 * m['inference_time_s']:.0f} ms per target"
     )
+    for key in ("by_view_kind", "by_family_split"):
+        groups = m.get(key, {})
+        if len(groups) > 1:  # say it apart only where the set has both kinds
+            print(
+                f"  {key[3:].replace('_', ' ')}: "
+                + "; ".join(
+                    f"{g} {v['success_rate']['value']:.3f} ({v['n_objects']} objects, "
+                    f"{v['n_targets']} targets, kept {v['kept_ratio']['value']:.3f})"
+                    for g, v in groups.items()
+                )
+            )
     print(json.dumps({k: v for k, v in m.items() if k != "by_area_share"}, sort_keys=True))
     return float(s["value"])
 

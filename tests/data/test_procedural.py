@@ -157,3 +157,26 @@ def test_objects_procedural_composes_into_the_generate_config() -> None:
     assert objects.load(0).meta["family"] == "mug"
     with pytest.raises(ValueError, match=r"objects\.order"):
         ProceduralObjectsConfig(order="sorted")
+
+
+def test_training_store_and_benchmark_set_agree_on_the_held_out_families() -> None:
+    """No object of the default training store comes from a held-out family; the default
+    benchmark set has every family, the held-out ones twice."""
+    from collections import Counter
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    from cgs.data.objects.procedural import FAMILIES, HELDOUT_FAMILIES, family_of
+
+    conf = Path(__file__).resolve().parents[2] / "conf"
+    train = OmegaConf.load(conf / "train_store" / "procedural100.yaml").objects
+    bench = OmegaConf.load(conf / "benchmark_set" / "default.yaml").objects
+    assert sorted(train.families) == sorted(set(FAMILIES) - set(HELDOUT_FAMILIES))
+    seen = Counter(bench.families)
+    assert set(seen) == set(FAMILIES) and bench.count == len(bench.families)
+    assert all(seen[f] == (2 if f in HELDOUT_FAMILIES else 1) for f in FAMILIES)
+    assert train.seed != bench.seed  # other shapes of the seen families
+    names = ProceduralObjectSet(count=len(bench.families), seed=1, families=list(bench.families))
+    assert [family_of(n) for n in names.names()] == list(bench.families)
+    assert family_of("box") == "box" and family_of("wine_glass_00003") == "wine_glass"

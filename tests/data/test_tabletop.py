@@ -26,12 +26,12 @@ FREE, TABLE = 1, 2  # views per object of the tabletop store
 
 
 def test_default_store_hashes_are_unchanged() -> None:
-    """The shipped stores' hashes, computed before tabletop views existed: a new field that
+    """The built-in stores' hashes, computed before tabletop views existed: a new field that
     is off must not change them (the cached stores would be regenerated)."""
     from cgs.train import store_config
 
-    train = store_config(OmegaConf.load(CONF / "train.yaml").store)
-    bench = store_config(OmegaConf.load(CONF / "benchmark_set" / "default.yaml"))
+    train = store_config(OmegaConf.load(CONF / "train_store" / "builtin48.yaml"))
+    bench = store_config(OmegaConf.load(CONF / "benchmark_set" / "builtin14.yaml"))
     assert config_hash(train) == "a2ca5ad8ac556271"
     assert config_hash(bench) == "cd8797dc37a7fe36"
     assert config_hash(tiny_config("x", label="geometric")) == "3a100021434a07e9"

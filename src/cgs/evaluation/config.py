@@ -11,11 +11,16 @@ from dataclasses import dataclass
 
 from hydra.core.config_store import ConfigStore
 
-__all__ = ["MODES", "PROTOCOLS", "BenchmarkConfig", "register_configs"]
+__all__ = ["MODES", "PROTOCOLS", "VIEWS", "BenchmarkConfig", "register_configs"]
 
 MODES = ("constrained", "unconstrained")
 """``mode=``: constrained ranks only the grasps on the target area (the sampler is given the
 area); unconstrained gives every sampler the whole cloud as its target and ranks every grasp."""
+
+VIEWS = ("all", "free", "tabletop")
+"""``benchmark.views``: which views of the set are scored: every one, the free ones (the object
+alone, seen from any direction) or the tabletop ones (the object on a table, seen from above;
+their table plane goes to the sampler, and an executed grasp that reaches below it fails)."""
 
 PROTOCOLS = ("table2", "table3")
 """``benchmark.protocol``: Table II (``budget`` grasps per target, the ``top_k`` best executed)
@@ -45,6 +50,7 @@ class BenchmarkConfig:
         max_sampled: Table III: give up on a target after this many sampled grasps (paper: 50).
         bootstrap: resamples of the targets for the 95 % intervals.
         workers: processes for the shake test.
+        views: "all", "free" or "tabletop" (see :data:`VIEWS`).
     """
 
     protocol: str = "table2"
@@ -59,12 +65,15 @@ class BenchmarkConfig:
     max_sampled: int = 50
     bootstrap: int = 2000
     workers: int = 2
+    views: str = "all"
 
     def __post_init__(self) -> None:
         if self.protocol not in PROTOCOLS:
             raise ValueError(
                 f"benchmark.protocol: expected one of {list(PROTOCOLS)}, got {self.protocol!r}"
             )
+        if self.views not in VIEWS:
+            raise ValueError(f"benchmark.views: expected one of {list(VIEWS)}, got {self.views!r}")
         if self.split not in ("train", "val", "test", "all"):
             raise ValueError(f"benchmark.split: expected train|val|test|all, got {self.split!r}")
         for name in ("num_areas", "top_k", "workers", "round_size", "max_sampled", "bootstrap"):

@@ -12,6 +12,7 @@ interrupted run resumes from the objects it finished (see :mod:`cgs.benchmark`).
 
 from __future__ import annotations
 
+import inspect
 import time
 from collections.abc import Callable
 from typing import Any
@@ -19,6 +20,8 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
+from cgs.data.objects.procedural import HELDOUT_FAMILIES
+from cgs.data.tabletop import crosses_plane
 from cgs.evaluation.config import BenchmarkConfig
 from cgs.evaluation.metrics import (
     SHARE_BINS,
@@ -36,9 +39,14 @@ from cgs.sampling.base import SampleResult
 from cgs.sampling.scene import collision_aware_order
 from cgs.sim.episode import Outcome
 
-__all__ = ["run_protocol", "summarize"]
+__all__ = ["TABLE_COLLISION", "run_protocol", "summarize"]
 
 Rows = list[dict[str, Any]]
+
+TABLE_COLLISION = "table_collision"
+"""The outcome of an executed grasp of a tabletop view whose open gripper reaches below the
+table: a failure, counted apart from the shake test's outcomes (the shake test simulates the
+hand and the object, not the table, so such grasps are not simulated)."""
 
 
 EXECUTED_POSES = "_executed_poses"
@@ -47,8 +55,21 @@ EXECUTED_SUCCESS = "_executed_success"
 under these keys; they are kept out of ``per_target.csv``."""
 
 
+def _takes_plane(sampler: Any) -> bool:
+    """Whether ``sampler.sample`` accepts ``plane=`` (the learned samplers do)."""
+    try:
+        params = inspect.signature(sampler.sample).parameters
+    except (TypeError, ValueError):
+        return False
+    return "plane" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
+
+
 def _sample(sampler: Any, t: Target, num: int, seed: int) -> tuple[SampleResult, float]:
-    kwargs = {"positives": t.positives} if getattr(sampler, "needs_positives", False) else {}
+    kwargs: dict[str, Any] = (
+        {"positives": t.positives} if getattr(sampler, "needs_positives", False) else {}
+    )
+    if t.plane is not None and _takes_plane(sampler):
+        kwargs["plane"] = t.plane  # a tabletop view: the sampler knows the table, as cgs.sample
     start = time.perf_counter()
     res = as_result(sampler.sample(t.points, t.mask, num, seed=seed, **kwargs))
     return res, time.perf_counter() - start
@@ -60,6 +81,9 @@ def _row(t: Target, mode: str) -> dict[str, Any]:
         "object_id": t.object_id,
         "object_name": t.object_name,
         "view_id": t.view_id,
+        "view_kind": t.view_kind,
+        "family": t.family,
+        "heldout_family": t.family in HELDOUT_FAMILIES,
         "share": t.share,
         "share_bin": share_bin(t.share) if mode == "constrained" else "whole view",
         "radius": t.radius,
@@ -183,6 +207,7 @@ def run_protocol(
             continue
         obj_rows: Rows = []
         executed: list[np.ndarray] = []
+        on_table: list[np.ndarray] = []  # executed grasps reaching below a tabletop view's table
         ends: list[list[int]] = []
         for i in targets[obj]:
             t = load_target(store, i, mode, bench.on_target_d)
@@ -193,23 +218,30 @@ def run_protocol(
                 ends.append(e)
                 row["_target"] = t
             obj_rows.append(row)
+            chosen = chosen.reshape(-1, 4, 4)
+            if t.plane is not None and len(chosen):
+                on_table.append(crosses_plane(chosen, t.plane, store.gripper))
+            else:
+                on_table.append(np.zeros(len(chosen), bool))
             # Grasps come back in the cloud's (camera) frame; the simulator wants the object's.
             executed.append(np.linalg.inv(t.T_cam_obj) @ chosen.reshape(-1, 4, 4))
             bar.update(1)
         flat = np.concatenate(executed) if executed else np.zeros((0, 4, 4))
+        table = np.concatenate(on_table) if on_table else np.zeros(0, bool)
         success = np.zeros(len(flat), bool)
-        outcome = np.zeros(len(flat), np.int8)
-        if len(flat):
+        outcome = np.full(len(flat), -1, np.int8)  # -1: reached below the table, not simulated
+        sim = np.flatnonzero(~table)
+        if len(sim):
             result = evaluate_grasps(
                 store.sim_object(obj),
-                flat,
+                flat[sim],
                 sim_cfg,
                 seed=seed,
                 workers=bench.workers,
                 progress=False,
             )
-            success = np.asarray(result.success, bool)
-            outcome = np.asarray(result.outcome, np.int8)
+            success[sim] = np.asarray(result.success, bool)
+            outcome[sim] = np.asarray(result.outcome, np.int8)
         offset = 0
         for k, (row, g) in enumerate(zip(obj_rows, executed, strict=True)):
             s = success[offset : offset + len(g)]
@@ -221,6 +253,7 @@ def run_protocol(
                 row["successes_random"] = int(s[n_top:].sum())
                 for out in Outcome:
                     row[f"outcome_{out.name.lower()}"] = int((o[:n_top] == out).sum())
+                row[f"outcome_{TABLE_COLLISION}"] = int((o[:n_top] == -1).sum())
                 # What was executed, object frame (the benchmark writes it to executed.npz).
                 row[EXECUTED_POSES] = np.asarray(g[:n_top], np.float64).reshape(-1, 16).tolist()
                 row[EXECUTED_SUCCESS] = [bool(x) for x in s[:n_top]]
@@ -239,9 +272,28 @@ def _outcomes(rows: Rows) -> dict[str, Any]:
     """What became of the executed (top-k) grasps: counts and shares of each outcome."""
     n = sum(r["executed"] for r in rows)
     out: dict[str, Any] = {}
-    for o in Outcome:
-        c = int(sum(r.get(f"outcome_{o.name.lower()}", 0) for r in rows))
-        out[o.name.lower()] = {"count": c, "share": c / n if n else float("nan")}
+    for name in [o.name.lower() for o in Outcome] + [TABLE_COLLISION]:
+        c = int(sum(r.get(f"outcome_{name}", 0) for r in rows))
+        out[name] = {"count": c, "share": c / n if n else float("nan")}
+    return out
+
+
+def _groups(rows: Rows, key: str, bench: BenchmarkConfig) -> dict[str, Any]:
+    """Success and kept ratio of the targets grouped by ``row[key]`` (view kind, family split)."""
+    out: dict[str, Any] = {}
+    for value in sorted({str(r.get(key)) for r in rows}):
+        r = [x for x in rows if str(x.get(key)) == value]
+        if bench.protocol == "table2":
+            success = ratio_with_interval(r, "successes", "executed", bench.bootstrap)
+        else:  # Table III: the share of targets with a success
+            k = int(sum(x["successes"] for x in r))
+            success = {"value": k / len(r), "ci95": list(wilson_interval(k, len(r)))}
+        out[value] = {
+            "n_objects": len({x["object_id"] for x in r}),
+            "n_targets": len(r),
+            "success_rate": success,
+            "kept_ratio": ratio_with_interval(r, "kept", "sampled", bench.bootstrap, seed=1),
+        }
     return out
 
 
@@ -305,6 +357,9 @@ def summarize(rows: Rows, bench: BenchmarkConfig) -> dict[str, Any]:
     m["coverage"] = {"value": mean_of(has_pos, "coverage"), "ci95": lo_hi}
     m["targets_with_no_kept_grasp"] = int(sum(r["kept"] == 0 for r in rows))
     m["by_area_share"] = _bins(rows, bench)
+    m["by_view_kind"] = _groups(rows, "view_kind", bench)
+    split = [dict(r, family_split="held-out" if r.get("heldout_family") else "seen") for r in rows]
+    m["by_family_split"] = _groups(split, "family_split", bench)
     m["intervals"] = f"95 % percentile bootstrap over targets ({b} resamples)" + (
         "; Table III success: Wilson score" if bench.protocol == "table3" else ""
     )

@@ -107,6 +107,21 @@ class LearnedSampler:
             )
         return self
 
+    def weights(self) -> dict[str, str]:
+        """sha256 of each weights file this sampler reads (a benchmark job's key holds them, so
+        a finished job is rerun, not skipped, once the weights change)."""
+        import hashlib
+
+        from cgs.sampling.api import pretrained_path
+
+        files = (
+            {"cvae": pretrained_path(self.name), "evaluator": pretrained_path("evaluator")}
+            if self.checkpoint is None
+            else {"cvae": Path(self.checkpoint).expanduser()}
+            | ({"evaluator": Path(self.evaluator).expanduser()} if self.evaluator else {})
+        )
+        return {k: hashlib.sha256(Path(f).read_bytes()).hexdigest()[:16] for k, f in files.items()}
+
     @property
     def gripper(self) -> str:
         """The gripper the weights were trained for (loads them)."""

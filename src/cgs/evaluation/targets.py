@@ -33,6 +33,9 @@ class Target:
         share: fraction of the cloud inside the area.
         radius: the area's CONG radius, metres.
         T_cam_obj: (4, 4) object pose in the camera frame.
+        plane: (4,) table plane ``[a, b, c, d]`` of a tabletop view, camera frame (unit normal
+            pointing up, towards the object); None for a free view.
+        family: the object's family (``wine_glass`` of ``wine_glass_00003``).
     """
 
     index: int
@@ -45,9 +48,18 @@ class Target:
     share: float
     radius: float
     T_cam_obj: np.ndarray
+    plane: np.ndarray | None = None
+    family: str = ""
+
+    @property
+    def view_kind(self) -> str:
+        """ "tabletop" (the view has a table plane) or "free"."""
+        return "free" if self.plane is None else "tabletop"
 
 
-def select_targets(store: Any, split: str, num_areas: int, mode: str) -> dict[int, list[int]]:
+def select_targets(
+    store: Any, split: str, num_areas: int, mode: str, views: str = "all"
+) -> dict[int, list[int]]:
     """Store indices of the targets, grouped by object row, in store order.
 
     Args:
@@ -57,11 +69,30 @@ def select_targets(store: Any, split: str, num_areas: int, mode: str) -> dict[in
             small number still visits every object).
         mode: "constrained" (every area) or "unconstrained" (one target per view: its first
             area's index stands for the whole view).
+        views: "all", "free" (views without a table plane) or "tabletop" (views with one).
 
     Raises:
-        ValueError: the split has no target areas (the message lists the areas per split).
+        ValueError: the split has no target areas (the message lists the areas per split), or
+            none of the kind of view asked for.
     """
     areas = store.split_indices(split)
+    if views != "all" and len(areas):
+        # The example's view row, read without loading the example (clouds, grasps).
+        tabletop = np.array(
+            [
+                store.view_plane(int(store._scalar("examples/view", store.global_index(int(i))[0])))
+                is not None
+                for i in areas
+            ],
+            bool,
+        )
+        keep = tabletop if views == "tabletop" else ~tabletop
+        if not keep.any():
+            raise ValueError(
+                f"benchmark.views: expected {views} views in store {store.path} ({split} "
+                f"split), got none of its {len(areas)} areas"
+            )
+        areas = areas[keep]
     if len(areas) > num_areas:
         areas = areas[np.unique(np.linspace(0, len(areas) - 1, num_areas).round().astype(np.int64))]
     if len(areas) == 0:
@@ -90,6 +121,8 @@ def load_target(store: Any, index: int, mode: str, d: float) -> Target:
     In unconstrained mode the target is the whole view and its positives are the object's
     successful grasps whose center point lies within ``d`` of the view's cloud.
     """
+    from cgs.data.objects.procedural import family_of
+
     ex = store[int(index)]
     points = ex["points"].astype(np.float64)
     T = ex["T_cam_obj"].astype(np.float64)
@@ -114,4 +147,6 @@ def load_target(store: Any, index: int, mode: str, d: float) -> Target:
         share=float(mask.mean()),
         radius=float(ex["radius"]),
         T_cam_obj=T,
+        plane=store.view_plane(int(ex["view_id"])),
+        family=family_of(str(ex["object_name"])),
     )

@@ -17,12 +17,20 @@ from cgs.data.objects.procedural.build import (
     shape_problem,
 )
 from cgs.data.objects.procedural.core import Params, Shape
-from cgs.data.objects.procedural.registry import FAMILIES, GROUPS, Family, list_families
+from cgs.data.objects.procedural.registry import (
+    FAMILIES,
+    GROUPS,
+    HELDOUT_FAMILIES,
+    Family,
+    family_of,
+    list_families,
+)
 
 __all__ = [
     "EXTENT_RANGE_M",
     "FAMILIES",
     "GROUPS",
+    "HELDOUT_FAMILIES",
     "MASS_RANGE_KG",
     "MAX_FACES",
     "Family",
@@ -30,6 +38,7 @@ __all__ = [
     "ProceduralObjectSet",
     "Shape",
     "build_shape",
+    "family_of",
     "list_families",
     "make_procedural",
     "shape_problem",

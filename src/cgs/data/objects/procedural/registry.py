@@ -16,7 +16,7 @@ from cgs.data.objects.procedural import (
 )
 from cgs.data.objects.procedural.core import Params, Shape
 
-__all__ = ["FAMILIES", "GROUPS", "Family", "list_families"]
+__all__ = ["FAMILIES", "GROUPS", "HELDOUT_FAMILIES", "Family", "family_of", "list_families"]
 
 Family = Callable[[Params], Shape]
 """A family: named parameter draws in, a watertight shape with its material out."""
@@ -81,6 +81,28 @@ GROUPS: dict[str, dict[str, Family]] = {
 
 FAMILIES: dict[str, Family] = {name: f for group in GROUPS.values() for name, f in group.items()}
 """Family name -> family (every group's, in :data:`GROUPS` order)."""
+
+
+HELDOUT_FAMILIES: tuple[str, ...] = (
+    "wine_glass",
+    "pillow",
+    "frame",
+    "bucket",
+    "ladle",
+    "pebble",
+    "stool",
+)
+"""Families no object of the default training store comes from (one per group but the
+booleans, which are made of the others): the default benchmark set reports them apart, so a
+reader sees how the shipped models meet shapes of kinds they never saw. ``conf/train.yaml``
+lists the other 31 (``tests/data/test_procedural.py`` checks that the two agree)."""
+
+
+def family_of(name: str) -> str:
+    """The family of an object named ``<family>_<index>`` (the set's names), e.g.
+    ``wine_glass_00003`` -> ``wine_glass``; a name without a numeric suffix is its own family."""
+    head, _, tail = name.rpartition("_")
+    return head if head and tail.isdigit() else name
 
 
 def list_families() -> list[str]:
