@@ -1,4 +1,4 @@
-"""The shipped models on the held-out test objects of the built-in store.
+"""The shipped models on the held-out test objects of the default training store.
 
 ``python experiments/training/heldout.py [--store PATH] [--areas 60] [--max-cover 0.3]``:
 
@@ -41,7 +41,9 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     # The default training store (conf/train.yaml): its test objects were never trained on.
-    ap.add_argument("--store", default=str(Path("~/.cache/cgs/stores/builtin48-v3").expanduser()))
+    ap.add_argument(
+        "--store", default=str(Path("~/.cache/cgs/stores/procedural100-v1").expanduser())
+    )
     ap.add_argument("--split", default="test")
     ap.add_argument("--areas", type=int, default=60)
     ap.add_argument("--max-cover", type=float, default=0.3)

@@ -30,7 +30,9 @@ OUTCOMES = ["success", "dropped", "initial_collision", "empty", "unstable"]
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--onpolicy", default="runs/pretrained/onpolicy")
-    ap.add_argument("--store", default=str(Path("~/.cache/cgs/stores/builtin48-v3").expanduser()))
+    ap.add_argument(
+        "--store", default=str(Path("~/.cache/cgs/stores/procedural100-v1").expanduser())
+    )
     ap.add_argument("--n", type=int, default=240)
     args = ap.parse_args()
     z = np.load(Path(args.onpolicy) / "onpolicy.npz")

@@ -58,9 +58,10 @@ ONPOLICY_MIX = "[0.2,0.25,0.2,0.35]"
 """``data.evaluator_mix`` of the evaluator: positives, hard negatives, simulated negatives and
 the samplers' own grasps."""
 
-EPOCHS = {"vcgs": 10, "evaluator": 8, "graspnet": 8, "graspnet_tai": 6}
-"""Epochs of ``--steps`` (100) steps each model shipped with: what fits the 2-hour budget on a
-2-core machine with the store (``--epochs`` overrides them all)."""
+EPOCHS = {"vcgs": 15, "evaluator": 8, "graspnet": 12, "graspnet_tai": 8}
+"""Epochs of ``--steps`` (100) steps each model shipped with: 1.5x (the samplers) the schedule of
+the weights trained on the 48 built-in objects alone, for three times the data; what fits the
+2-hour budget on a 2-core machine with the stores (``--epochs`` overrides them all)."""
 
 MODEL_OVERRIDES = {
     "evaluator": ["data.grasps_per_example=512", f"data.evaluator_mix={ONPOLICY_MIX}"]

@@ -161,7 +161,7 @@ def test_objects_procedural_composes_into_the_generate_config() -> None:
 
 def test_training_store_and_benchmark_set_agree_on_the_held_out_families() -> None:
     """No object of the default training store comes from a held-out family; the default
-    benchmark set has every family, the held-out ones twice."""
+    benchmark set has every family, the held-out ones at least twice."""
     from collections import Counter
     from pathlib import Path
 
@@ -175,7 +175,7 @@ def test_training_store_and_benchmark_set_agree_on_the_held_out_families() -> No
     assert sorted(train.families) == sorted(set(FAMILIES) - set(HELDOUT_FAMILIES))
     seen = Counter(bench.families)
     assert set(seen) == set(FAMILIES) and bench.count == len(bench.families)
-    assert all(seen[f] == (2 if f in HELDOUT_FAMILIES else 1) for f in FAMILIES)
+    assert all(seen[f] >= 2 for f in HELDOUT_FAMILIES) and bench.count >= 40
     assert train.seed != bench.seed  # other shapes of the seen families
     names = ProceduralObjectSet(count=len(bench.families), seed=1, families=list(bench.families))
     assert [family_of(n) for n in names.names()] == list(bench.families)

@@ -223,3 +223,31 @@ def test_verify_checks_the_plane_array(table_store: Path, tmp_path: Path) -> Non
     (copy / "views" / "plane" / "c.0.0").unlink()
     rep = verify_store(copy, progress=False)
     assert not rep.ok and {p.array for p in rep.problems} == {"views/plane"}
+
+
+def test_an_object_flat_on_the_table_is_skipped_not_a_crash(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A plate thinner than render.table_removal leaves no point on any tabletop view: the
+    renderer says so (TabletopViewError) and the pipeline skips that object with the reason."""
+    from cgs.data import pipeline
+    from cgs.data.tabletop import TabletopViewError, render_tabletop_views
+
+    plate = trimesh.creation.box([0.12, 0.09, 0.004])
+    cfg = RenderConfig(views=1, tabletop_views=1, width=96, height=72, num_points=64)
+    with pytest.raises(TabletopViewError, match=r"no point of plate .*table_removal = 0.01 m"):
+        render_tabletop_views(plate, cfg, np.random.default_rng(0), "plate")
+
+    real = pipeline.render_tabletop_views
+
+    def flat_cylinder(mesh, cfg, rng, name):  # the tiny store's cylinder lies flat
+        if name.startswith("cylinder"):
+            raise TabletopViewError(f"render: no point of {name} is left on a tabletop view")
+        return real(mesh, cfg, rng, name)
+
+    monkeypatch.setattr(pipeline, "render_tabletop_views", flat_cylinder)
+    out = tmp_path / "t.zarr"
+    gen = tiny_config(out, label="geometric", views=FREE)
+    generate(dataclasses.replace(gen, render=dataclasses.replace(gen.render, tabletop_views=1)))
+    s = CongStore(out)
+    assert s.counts["objects"] == 2 and not any(n.startswith("cylinder") for n in s.object_names)

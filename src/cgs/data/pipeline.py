@@ -54,7 +54,7 @@ from cgs.data.record import (
 from cgs.data.render import render_views
 from cgs.data.split import assign_splits
 from cgs.data.store import SHARDS_MARKER, CongStoreWriter, prepare_out_folder
-from cgs.data.tabletop import crosses_plane, render_tabletop_views
+from cgs.data.tabletop import TabletopViewError, crosses_plane, render_tabletop_views
 from cgs.data.verify import merge_problems, pending_repair, repair_store, scan_chunks
 from cgs.geometry import center_points, check_cloud
 
@@ -227,7 +227,10 @@ def process_object(
     points, T, hits = render_views(asset.mesh, cfg.render, rng)
     planes: np.ndarray | None = None
     if cfg.render.tabletop_views:
-        tp, tT, th, tplane = render_tabletop_views(asset.mesh, cfg.render, rng, asset.name)
+        try:
+            tp, tT, th, tplane = render_tabletop_views(asset.mesh, cfg.render, rng, asset.name)
+        except TabletopViewError as e:  # flat on the table in every pose: a skip, not a crash
+            raise ObjectLoadError(name, str(e)) from None
         points, T = np.concatenate([points, tp]), np.concatenate([T, tT])
         hits = np.concatenate([hits, th])
         planes = np.concatenate([np.full((cfg.render.views, 4), np.nan), tplane])

@@ -38,6 +38,7 @@ from cgs.data.render import camera_rays, first_hits
 from cgs.geometry import GripperSpec
 
 __all__ = [
+    "TabletopViewError",
     "crosses_plane",
     "lowest_pose",
     "render_tabletop_views",
@@ -46,6 +47,12 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
+
+
+class TabletopViewError(RuntimeError):
+    """No tabletop view keeps a point of the object once the table is removed (an object
+    flatter than ``render.table_removal`` in every stable pose: a sheet lying flat). The
+    pipeline skips such an object with this reason, as a user's camera would lose it."""
 
 
 def _rest_on_table(mesh: trimesh.Trimesh, T: np.ndarray) -> np.ndarray:
@@ -166,8 +173,8 @@ def render_tabletop_views(
         planes: (V, 4) float32 table planes ``[a, b, c, d]``, camera frame, unit normal up.
 
     Raises:
-        RuntimeError: no view of 10 tries kept a point of the object (an object flatter than
-            ``cfg.table_removal`` in every stable pose).
+        TabletopViewError: no view of 10 tries kept a point of the object (an object flatter
+            than ``cfg.table_removal`` in every stable pose).
     """
     rays = camera_rays(cfg.width, cfg.height, cfg.fov_deg)
     poses, probs = stable_poses(mesh, name)
@@ -209,7 +216,7 @@ def render_tabletop_views(
         assert best is not None
         p, T_cam_obj, plane = best
         if len(p) == 0:
-            raise RuntimeError(
+            raise TabletopViewError(
                 f"render: no point of {name} is left on a tabletop view after removing the "
                 f"table (render.table_removal = {cfg.table_removal} m) in 10 tries"
             )

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Table II on the default benchmark set (conf/benchmark_set/default.yaml: procedural objects of
+# every family, 7 of them held out from training, free and tabletop views), with the shipped
+# weights (retrained on procedural100 + builtin48 + the ACRONYM mug) beside the weights shipped
+# before them (commit 8866ee4: builtin48 + the mug), and the shipped weights on the previous
+# default set (benchmark_set=builtin14). bash experiments/table2/procedural.sh; finished jobs
+# are skipped (a job's key holds its weights' hashes), so a rerun adds only what is missing.
+# 500 of the set's areas, spread evenly over its objects and views (benchmark.num_areas), keep
+# each job to about 5-10 min on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+PY=${PY:-.venv/bin/python}
+export MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=100000000000 WANDB_MODE=offline
+RUNS=experiments/table2/procedural
+OLD=runs/weights-8866ee4  # the weights shipped before, from git
+mkdir -p "$OLD"
+for n in vcgs graspnet evaluator; do
+  [ -s "$OLD/$n.ckpt" ] || git show "8866ee4:src/cgs/pretrained/$n.ckpt" > "$OLD/$n.ckpt"
+done
+AREAS=benchmark.num_areas=500
+bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER
+  local dir=$1; shift
+  "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS/$dir" progress=false "$@"
+}
+# The shipped samplers as a user gets them (collision-aware ranking, 5 refinement steps).
+bench shipped sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0
+# Their own grasps: collision-aware ranking without refinement, with the random-10.
+bench collision sampler=vcgs,graspnet mode=constrained budget=100 $AREAS sampler.refine=0
+# The weights shipped before, ranked and refined the same way.
+for n in vcgs graspnet; do
+  bench before sampler=$n sampler.checkpoint="$OLD/$n.ckpt" sampler.evaluator="$OLD/evaluator.ckpt" \
+    mode=constrained budget=100 $AREAS benchmark.random_k=0
+done
+# The shipped weights on the previous default set (all of its 419 areas).
+bench builtin14 benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 benchmark.random_k=0
+for d in shipped collision before builtin14; do
+  "$PY" -m cgs.report "$RUNS/$d" --out "$RUNS/$d"
+done
+# Paired differences on the same areas (experiments/table2/paired.py), into paired.txt.
+pair() { echo "\$ python experiments/table2/paired.py $1 $2"; "$PY" experiments/table2/paired.py "$1" "$2"; echo; }
+{
+  pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/shipped/graspnet_constrained_budget100
+  pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/before/vcgs_constrained_budget100
+  pair $RUNS/shipped/graspnet_constrained_budget100 $RUNS/before/graspnet_constrained_budget100
+  pair $RUNS/collision/vcgs_constrained_budget100 $RUNS/collision/graspnet_constrained_budget100
+} > $RUNS/paired.txt
