@@ -14,7 +14,7 @@ export MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=100000000000 WANDB_MODE=offline
 RUNS=experiments/table2/procedural
 OLD=runs/weights-8866ee4  # the weights shipped before, from git
 mkdir -p "$OLD"
-for n in vcgs graspnet evaluator; do
+for n in vcgs evaluator; do
   [ -s "$OLD/$n.ckpt" ] || git show "8866ee4:src/cgs/pretrained/$n.ckpt" > "$OLD/$n.ckpt"
 done
 AREAS=benchmark.num_areas=500
@@ -24,13 +24,11 @@ bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER
 }
 # The shipped samplers as a user gets them (collision-aware ranking, 5 refinement steps).
 bench shipped sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0
-# Their own grasps: collision-aware ranking without refinement, with the random-10.
-bench collision sampler=vcgs,graspnet mode=constrained budget=100 $AREAS sampler.refine=0
-# The weights shipped before, ranked and refined the same way.
-for n in vcgs graspnet; do
-  bench before sampler=$n sampler.checkpoint="$OLD/$n.ckpt" sampler.evaluator="$OLD/evaluator.ckpt" \
-    mode=constrained budget=100 $AREAS benchmark.random_k=0
-done
+# vcgs's own grasps: collision-aware ranking without refinement, with the random-10.
+bench collision sampler=vcgs mode=constrained budget=100 $AREAS sampler.refine=0
+# The vcgs weights shipped before (and their evaluator), ranked and refined the same way.
+bench before sampler=vcgs sampler.checkpoint="$OLD/vcgs.ckpt" sampler.evaluator="$OLD/evaluator.ckpt" \
+  mode=constrained budget=100 $AREAS benchmark.random_k=0
 # The shipped weights on the previous default set (all of its 419 areas).
 bench builtin14 benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 benchmark.random_k=0
 for d in shipped collision before builtin14; do
@@ -41,6 +39,8 @@ pair() { echo "\$ python experiments/table2/paired.py $1 $2"; "$PY" experiments/
 {
   pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/shipped/graspnet_constrained_budget100
   pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/before/vcgs_constrained_budget100
-  pair $RUNS/shipped/graspnet_constrained_budget100 $RUNS/before/graspnet_constrained_budget100
-  pair $RUNS/collision/vcgs_constrained_budget100 $RUNS/collision/graspnet_constrained_budget100
+  # the previous default set: the shipped weights against those before them (runs/shipped: sweep.sh)
+  pair $RUNS/builtin14/vcgs_constrained_budget100 experiments/table2/runs/shipped/vcgs_constrained_budget100
+  pair $RUNS/builtin14/graspnet_constrained_budget100 experiments/table2/runs/shipped/graspnet_constrained_budget100
+  pair $RUNS/builtin14/vcgs_constrained_budget100 $RUNS/builtin14/graspnet_constrained_budget100
 } > $RUNS/paired.txt

@@ -49,7 +49,7 @@ MODELS = {
 """Shipped name -> ``model=`` config, in training order: the evaluator comes last, since it
 learns from the trained samplers' own grasps (:data:`ONPOLICY`)."""
 
-ONPOLICY = {"samplers": ["vcgs", "graspnet", "graspnet_tai"], "examples": 4, "grasps": 24}
+ONPOLICY = {"samplers": ["vcgs", "graspnet", "graspnet_tai"], "examples": 2, "grasps": 24}
 """The evaluator's on-policy data (``python -m cgs.data.onpolicy``): each shipped sampler's raw
 grasps on ``examples`` target areas of every object of the store, ``grasps`` per area,
 shake-tested; written to ``<runs>/onpolicy`` (resumable) before the evaluator trains."""

@@ -1,0 +1,8 @@
+- progress=False
+- sampler=vcgs
+- sampler.checkpoint=runs/weights-8866ee4/vcgs.ckpt
+- sampler.evaluator=runs/weights-8866ee4/evaluator.ckpt
+- mode=constrained
+- budget=100
+- benchmark.num_areas=500
+- benchmark.random_k=0
