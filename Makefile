@@ -10,6 +10,7 @@ BUDGETS ?= 100,500,5000,10000
 MODES ?= constrained,unconstrained
 TABLE3_SAMPLERS ?= vcgs,graspnet,graspnet_tai,antipodal
 TABLE3_COMPARE ?= vcgs+refine5 graspnet+refine5
+TABLE3_ARGS ?=
 # glibc's default allocator makes large torch batches 2-4x slower on small CPUs (page faults).
 export MALLOC_MMAP_MAX_ = 0
 export MALLOC_TRIM_THRESHOLD_ = 100000000000
@@ -69,7 +70,7 @@ table2: setup ## Table II on the default held-out set: SAMPLERS x MODES x BUDGET
 
 table3: setup ## Table III (real-robot protocol) in simulation + one-sided Wilcoxon TABLE3_COMPARE
 	$(PY) -m cgs.benchmark -m benchmark=table3 sampler=$(TABLE3_SAMPLERS) mode=constrained \
-		hydra.sweep.dir=experiments/table3/runs progress=false
+		hydra.sweep.dir=experiments/table3/runs progress=false $(TABLE3_ARGS)
 	$(PY) -m cgs.report experiments/table3/runs --out experiments/table3 --compare $(TABLE3_COMPARE)
 
 clean: ## Remove caches, build outputs and run folders (keeps .venv)
