@@ -13,6 +13,9 @@ defaults:
 seed: 0
 # Resume an interrupted run: ckpt_path=<old run dir>/checkpoints/last.ckpt
 ckpt_path: null
+# Start from another run's weights (same model kind and arch; a fresh optimiser and schedule):
+# init_weights=src/cgs/pretrained/vcgs.ckpt fine-tunes the shipped vcgs on your store.
+init_weights: null
 # Run the test split after fitting.
 test: false
 

@@ -58,10 +58,16 @@ ONPOLICY_MIX = "[0.2,0.25,0.2,0.35]"
 """``data.evaluator_mix`` of the evaluator: positives, hard negatives, simulated negatives and
 the samplers' own grasps."""
 
-EPOCHS = {"vcgs": 15, "evaluator": 8, "graspnet": 12, "graspnet_tai": 8}
-"""Epochs of ``--steps`` (100) steps each model shipped with: 1.5x (the samplers) the schedule of
-the weights trained on the 48 built-in objects alone, for three times the data; what fits the
-2-hour budget on a 2-core machine with the stores (``--epochs`` overrides them all)."""
+EPOCHS = {"vcgs": 10, "evaluator": 8, "graspnet": 8, "graspnet_tai": 6}
+"""Epochs of ``--steps`` (100) steps of each stage of each model (``--epochs`` overrides them
+all): what fits the 2-hour budget on a 2-core machine with the stores."""
+
+STAGE1 = ["train_store=builtin48"]
+"""Stage 1 (skipped with ``--init``): each network first learns on the 48 built-in objects
+and the mug alone. From scratch on the procedural store the CVAEs collapse onto the mean grasp
+(KL ~ 0, 15 % of sampled grasps on the object after 900 steps), while on the built-in
+primitives they learn to point at the cloud within 200 steps (97 % on target); stage 2 then
+trains on all three stores from the stage-1 weights (``cgs.train init_weights=``)."""
 
 MODEL_OVERRIDES = {
     "evaluator": ["data.grasps_per_example=512", f"data.evaluator_mix={ONPOLICY_MIX}"]
@@ -235,6 +241,7 @@ def write_card(
     facts: dict,
     extra: list[dict] | None = None,
     load: str = "not recorded",
+    init: Path | None = None,
 ) -> None:
     from omegaconf import OmegaConf
 
@@ -248,6 +255,16 @@ def write_card(
     size = (REPO / "src" / "cgs" / "pretrained" / f"{name}.ckpt").stat().st_size
     val = {k: round(v, 4) for k, v in sorted(metrics.items()) if k.startswith("val/")}
     sim_note = f"\n  {SIM_NOTE}" if SIM_NOTE else ""
+    if init is None:
+        init_line = "nothing (random weights)"
+    else:
+        import hashlib
+
+        digest = hashlib.sha256(Path(init).read_bytes()).hexdigest()[:16]
+        init_line = (
+            f"`{init}` (sha256 `{digest}`; `init_weights=`: stage 1 of `STAGE1` in "
+            "`experiments/training/pretrained.py`, or the `--init` folder)"
+        )
     extra_lines = "".join(
         f"\n- **Also trained on** `{e['path']}` (`data.extra_paths`), config hash "
         f"`{e['config_hash']}`, {e['bytes'] / 1e6:.1f} MB, {e['examples']} examples, "
@@ -263,6 +280,7 @@ def write_card(
 - **Data**: `{facts["path"]}`, data hash (the store's config hash) `{facts["config_hash"]}`, {facts["bytes"] / 1e6:.1f} MB,
   {facts["examples"]} examples, labels `{facts["label_method"]}` (shake test `conf/sim/paper.yaml`
   as of {facts["code_version"]}; store created {facts["created"]}).{sim_note}{extra_lines}
+- **Initialised from** {init_line}.
 - **Commit** (the code when this card was written, after the run): `{git_commit()}`.
 - **Training time**: {seconds / 60:.1f} min wall on a 2-core CPU (load average {load} while it ran), seed
   {cfg.seed}, {cfg.trainer.max_epochs} epochs x {cfg.trainer.limit_train_batches} steps of
@@ -299,6 +317,34 @@ Full config (`.hydra/config.yaml` of the run):
 SIM_NOTE = ""
 
 
+def fit(name: str, run_dir: Path, cmd: list[str], env: dict[str, str]) -> None:
+    """Run one training command into ``run_dir`` unless it finished there (resumes from its
+    ``last.ckpt``); records its wall time, load average and final metrics."""
+    done = run_dir / "metrics.json"
+    if done.is_file():
+        return
+    last = run_dir / "checkpoints" / "last.ckpt"
+    full = [sys.executable, *cmd[1:]]
+    if last.is_file():
+        full.append(f"ckpt_path={last}")
+    print("$", shlex.join(cmd), flush=True)
+    t0, load0 = time.perf_counter(), os.getloadavg()[0]
+    out = subprocess.run(
+        full, cwd=REPO, env=env, capture_output=False, text=True, stdout=subprocess.PIPE
+    )
+    seconds = time.perf_counter() - t0
+    if out.returncode != 0:
+        raise SystemExit(f"training {name} failed (exit {out.returncode})")
+    prev = 0.0
+    tfile = run_dir / "train_seconds.txt"
+    if tfile.is_file():
+        prev = float(tfile.read_text())
+    tfile.write_text(str(prev + seconds))
+    (run_dir / "load_average.txt").write_text(f"{load0:.1f} - {os.getloadavg()[0]:.1f}")
+    metrics = json.loads(out.stdout.strip().splitlines()[-1])
+    done.write_text(json.dumps(metrics, indent=1, sort_keys=True))
+
+
 def main() -> None:
     global SIM_NOTE
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -314,6 +360,11 @@ def main() -> None:
         default=str(REPO.parent / "shared" / "data" / "acronym"),
         help="ACRONYM folder (grasps/*.h5, meshes/) trained on beside the built-in store",
     )
+    ap.add_argument(
+        "--init",
+        default=None,
+        help="folder of <model>.ckpt to start stage 2 from (skips stage 1), e.g. earlier weights",
+    )
     ap.add_argument("extra", nargs="*", help="more cgs.train overrides")
     args = ap.parse_args()
     SIM_NOTE = args.sim_note
@@ -323,38 +374,24 @@ def main() -> None:
     env.setdefault("MALLOC_MMAP_MAX_", "0")
     env.setdefault("MALLOC_TRIM_THRESHOLD_", "100000000000")
     env.setdefault("WANDB_MODE", "offline")
-    extras = [builtin_store(env)]
-    if acronym_store(Path(args.acronym), env) is not None:
-        extras.append(ACRONYM_STORE)
-    args.extra = [f"data.extra_paths={json.dumps(extras)}", *args.extra]
+    mug = [ACRONYM_STORE] if acronym_store(Path(args.acronym), env) is not None else []
+    extras = [builtin_store(env), *mug]
+    user_extra = list(args.extra)
+    args.extra = [f"data.extra_paths={json.dumps(extras)}", *user_extra]
     for name in args.models:
         run_dir = Path(args.runs) / name
+        init = Path(args.init) / f"{name}.ckpt" if args.init else None
+        if init is None:  # stage 1: the built-in objects alone, from scratch (see STAGE1)
+            stage1 = Path(args.runs) / "stage1" / name
+            stage_args = argparse.Namespace(**vars(args))
+            stage_args.extra = [f"data.extra_paths={json.dumps(mug)}", *user_extra, *STAGE1]
+            fit(name, stage1, train_command(name, stage1, stage_args), env)
+            init = stage1 / "checkpoints" / "last.ckpt"
         if name == "evaluator":
             onpolicy = onpolicy_grasps(Path(args.runs) / "onpolicy", env, args)
             args.extra = [f"data.onpolicy_path={onpolicy}", *args.extra]
-        done = run_dir / "metrics.json"
-        cmd = train_command(name, run_dir, args)
-        if not done.is_file():
-            last = run_dir / "checkpoints" / "last.ckpt"
-            full = [sys.executable, *cmd[1:]]
-            if last.is_file():
-                full.append(f"ckpt_path={last}")
-            print("$", shlex.join(cmd), flush=True)
-            t0, load0 = time.perf_counter(), os.getloadavg()[0]
-            out = subprocess.run(
-                full, cwd=REPO, env=env, capture_output=False, text=True, stdout=subprocess.PIPE
-            )
-            seconds = time.perf_counter() - t0
-            if out.returncode != 0:
-                raise SystemExit(f"training {name} failed (exit {out.returncode})")
-            prev = 0.0
-            tfile = run_dir / "train_seconds.txt"
-            if tfile.is_file():
-                prev = float(tfile.read_text())
-            tfile.write_text(str(prev + seconds))
-            (run_dir / "load_average.txt").write_text(f"{load0:.1f} - {os.getloadavg()[0]:.1f}")
-            metrics = json.loads(out.stdout.strip().splitlines()[-1])
-            done.write_text(json.dumps(metrics, indent=1, sort_keys=True))
+        cmd = [*train_command(name, run_dir, args), f"init_weights={init}"]
+        fit(name, run_dir, cmd, env)
         seconds = float((run_dir / "train_seconds.txt").read_text())
         model = load_model(run_dir / "checkpoints" / "last.ckpt")
         export_checkpoint(model, REPO / "src" / "cgs" / "pretrained" / f"{name}.ckpt")
@@ -362,10 +399,12 @@ def main() -> None:
 
         data_cfg = OmegaConf.load(run_dir / ".hydra" / "config.yaml").data
         data_path = Path(str(data_cfg.path)).expanduser()
-        extras = [store_facts(Path(str(p)).expanduser()) for p in data_cfg.get("extra_paths", [])]
+        store_extras = [
+            store_facts(Path(str(p)).expanduser()) for p in data_cfg.get("extra_paths", [])
+        ]
         lfile = run_dir / "load_average.txt"
         load = lfile.read_text().strip() if lfile.is_file() else "not recorded"
-        write_card(name, run_dir, cmd, seconds, store_facts(data_path), extras, load)
+        write_card(name, run_dir, cmd, seconds, store_facts(data_path), store_extras, load, init)
         plot_curves(run_dir, REPO / "experiments" / "training" / f"{name}_curves.png", name)
         print(f"{name}: exported, {seconds / 60:.1f} min", flush=True)
 

@@ -96,6 +96,31 @@ def check_resume(cfg: DictConfig) -> None:
         )
 
 
+def init_weights(model: Any, cfg: DictConfig) -> None:
+    """Start ``model`` from the weights of ``cfg.init_weights`` (a checkpoint of the same kind
+    and architecture; optimiser state and epochs are not taken: that is ``ckpt_path``)."""
+    from cgs.models import CheckpointError, load_model, read_checkpoint
+
+    path = cfg.get("init_weights")
+    if not path:
+        return
+    hp = read_checkpoint(path, expected=[str(cfg.model.input_mode)])["hyper_parameters"]
+    if hp["arch"] != cfg.model.get("arch", "paper"):
+        raise CheckpointError(
+            f"init_weights {path}: expected a checkpoint of arch {cfg.model.arch!r} "
+            f"(model.arch), got arch {hp['arch']!r}"
+        )
+    source = load_model(path)
+    try:
+        model.load_state_dict(source.state_dict())
+    except RuntimeError as e:  # another layout (widths, latent size, ...)
+        raise CheckpointError(
+            f"init_weights {path}: its weights do not fit the configured model: "
+            f"{str(e).splitlines()[0]}"
+        ) from None
+    log.info("starting from the weights of %s", path)
+
+
 def run(cfg: DictConfig, command: str = "") -> dict[str, float]:
     """Fit the configured model on the configured data and return the final metrics.
 
@@ -109,6 +134,7 @@ def run(cfg: DictConfig, command: str = "") -> dict[str, float]:
     L.seed_everything(int(cfg.seed), workers=True)
     datamodule = instantiate(cfg.data)
     model = instantiate(cfg.model)
+    init_weights(model, cfg)
     logger: Any = instantiate(cfg.logger) if cfg.get("logger") else False
     trainer: L.Trainer = instantiate(cfg.trainer, logger=logger)
     if logger:
@@ -130,9 +156,10 @@ def main(cfg: DictConfig) -> float | None:
     if cfg.get("store") is not None:
         cfg.store.path = str(Path(str(cfg.store.path)).expanduser())
     cfg.data.path = str(path)
-    ckpt = cfg.get("ckpt_path")
-    if ckpt and not Path(str(ckpt)).expanduser().is_absolute():
-        cfg.ckpt_path = str(Path(hydra.utils.get_original_cwd()) / str(ckpt))
+    for key in ("ckpt_path", "init_weights"):
+        ckpt = cfg.get(key)
+        if ckpt and not Path(str(ckpt)).expanduser().is_absolute():
+            cfg[key] = str(Path(hydra.utils.get_original_cwd()) / str(ckpt))
     # Only the first process of a multi-process (DDP) run generates a missing store.
     if int(os.environ.get("LOCAL_RANK", "0")) != 0 or int(os.environ.get("NODE_RANK", "0")) != 0:
         cfg.store = None

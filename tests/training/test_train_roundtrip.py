@@ -126,3 +126,47 @@ def test_resume_refuses_wrong_kind_and_garbage(tiny_store: Path, tmp_path: Path,
     cfg.ckpt_path = str(garbage)
     with pytest.raises(CheckpointError, match="expected a cgs model checkpoint"):
         run(cfg)
+
+
+def test_init_weights_starts_from_a_checkpoint_and_refuses_misfits(
+    tiny_store: Path, tmp_path: Path, hydra_ctx
+) -> None:
+    """init_weights= takes another run's weights (a fresh optimiser, epoch 0), so the model
+    starts where that run ended; another kind, arch or layout is refused, naming the file."""
+    import copy
+
+    from cgs.train import init_weights
+
+    run(train_cfg(tiny_store, tmp_path / "a", "vcgs"))
+    first = tmp_path / "a" / "checkpoints" / "last.ckpt"
+    cfg = train_cfg(tiny_store, tmp_path / "b", "vcgs", f"init_weights={first}")
+    from hydra.utils import instantiate
+
+    model = instantiate(cfg.model)
+    before = copy.deepcopy(model.state_dict())
+    init_weights(model, cfg)
+    source = load_model(first).state_dict()
+    assert all(torch.equal(model.state_dict()[k], source[k]) for k in source)
+    assert any(not torch.equal(before[k], source[k]) for k in source)
+    run(cfg)
+    raw = torch.load(tmp_path / "b" / "checkpoints" / "last.ckpt", weights_only=True)
+    assert raw["epoch"] == 0  # a new run, not a resumed one
+    run(train_cfg(tiny_store, tmp_path / "ev", "evaluator"))
+    ev = tmp_path / "ev" / "checkpoints" / "last.ckpt"
+    for bad, match in [
+        (train_cfg(tiny_store, tmp_path / "c", "vcgs", f"init_weights={ev}"), "kind"),
+        (
+            train_cfg(
+                tiny_store, tmp_path / "d", "vcgs", f"init_weights={first}", "model.hidden=32"
+            ),
+            r"init_weights .*do not fit",
+        ),
+        (
+            train_cfg(
+                tiny_store, tmp_path / "e", "vcgs", f"init_weights={first}", "model.arch=paper"
+            ),
+            "expected a checkpoint of arch 'paper'",
+        ),
+    ]:
+        with pytest.raises(CheckpointError, match=match):
+            run(bad)
