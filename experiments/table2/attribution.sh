@@ -33,7 +33,7 @@ train_pair seed1 1 10 8
 train_pair long 0 20 16
 job() {  # name sampler weights-folder evaluator-folder
   [ -f "$OUT/$1/metrics.json" ] && return
-  "$PY" -m cgs.benchmark sampler="$2" sampler.checkpoint="$3/$2.ckpt" sampler.evaluator="$4/evaluator.ckpt" \
+  "$PY" -m cgs.benchmark benchmark_set=builtin14 sampler="$2" sampler.checkpoint="$3/$2.ckpt" sampler.evaluator="$4/evaluator.ckpt" \
     mode=constrained budget=100 progress=false hydra.run.dir="$OUT/$1"
   rm -f "$OUT/$1/executed.npz" "$OUT/$1/benchmark.png"
 }

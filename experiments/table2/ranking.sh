@@ -14,7 +14,7 @@ mkdir -p "$OLD"
 [ -f "$OLD/evaluator.ckpt" ] || git show "5a38afa:src/cgs/pretrained/evaluator.ckpt" > "$OLD/evaluator.ckpt"
 job() {  # name sampler collision_check
   [ -f "$OUT/$1/metrics.json" ] && return
-  "$PY" -m cgs.benchmark sampler="$2" sampler.checkpoint="src/cgs/pretrained/$2.ckpt" \
+  "$PY" -m cgs.benchmark benchmark_set=builtin14 sampler="$2" sampler.checkpoint="src/cgs/pretrained/$2.ckpt" \
     sampler.evaluator="$OLD/evaluator.ckpt" sampler.collision_check="$3" sampler.refine=0 \
     mode=constrained budget=100 benchmark.random_k=0 progress=false hydra.run.dir="$OUT/$1"
   rm -f "$OUT/$1/executed.npz" "$OUT/$1/benchmark.png"

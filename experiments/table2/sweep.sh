@@ -9,7 +9,7 @@ export MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=100000000000 WANDB_MODE=offline
 RUNS=experiments/table2/runs
 bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER
   local dir=$1; shift
-  "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS/$dir" progress=false "$@"
+  "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS/$dir" progress=false benchmark_set=builtin14 "$@"
 }
 # The shipped samplers as a user gets them (jobs named vcgs+refine5, ...): collision-aware
 # ranking by the shipped evaluator and 5 steps of refinement (conf/sampler/vcgs.yaml).
