@@ -24,6 +24,8 @@ bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER
 }
 # The shipped samplers as a user gets them (collision-aware ranking, 5 refinement steps).
 bench shipped sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0
+# A budget of 1000 as shipped.
+bench shipped sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0
 # vcgs's own grasps: collision-aware ranking without refinement, with the random-10.
 bench collision sampler=vcgs mode=constrained budget=100 $AREAS sampler.refine=0
 # The vcgs weights shipped before (and their evaluator), ranked and refined the same way.
@@ -39,6 +41,8 @@ pair() { echo "\$ python experiments/table2/paired.py $1 $2"; "$PY" experiments/
 {
   pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/shipped/graspnet_constrained_budget100
   pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/before/vcgs_constrained_budget100
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_constrained_budget100
+  pair $RUNS/shipped/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_constrained_budget100
   # the previous default set: the shipped weights against those before them (runs/shipped: sweep.sh)
   pair $RUNS/builtin14/vcgs_constrained_budget100 experiments/table2/runs/shipped/vcgs_constrained_budget100
   pair $RUNS/builtin14/graspnet_constrained_budget100 experiments/table2/runs/shipped/graspnet_constrained_budget100

@@ -224,7 +224,7 @@ def run_protocol(
             else:
                 on_table.append(np.zeros(len(chosen), bool))
             # Grasps come back in the cloud's (camera) frame; the simulator wants the object's.
-            executed.append(np.linalg.inv(t.T_cam_obj) @ chosen.reshape(-1, 4, 4))
+            executed.append(np.linalg.inv(t.T_cam_obj) @ chosen)
             bar.update(1)
         flat = np.concatenate(executed) if executed else np.zeros((0, 4, 4))
         table = np.concatenate(on_table) if on_table else np.zeros(0, bool)
