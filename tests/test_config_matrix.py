@@ -140,3 +140,20 @@ def _plain(value: object) -> object:
     if isinstance(value, DictConfig) or OmegaConf.is_list(value):
         return OmegaConf.to_container(value, resolve=True)  # type: ignore[arg-type]
     return value
+
+
+def test_debug_fast_store_is_the_same_under_every_training_store(hydra_ctx) -> None:
+    """debug=fast replaces the training store with the tiny one; nothing of the default store
+    (its tabletop views, its families) may leak into it and change its hash."""
+    from hydra import compose
+
+    from cgs.data.pipeline import config_hash
+    from cgs.train import store_config
+
+    hashes = {
+        name: config_hash(
+            store_config(compose("train", overrides=["debug=fast", f"train_store={name}"]).store)
+        )
+        for name in ("procedural100", "builtin48")
+    }
+    assert len(set(hashes.values())) == 1, hashes

@@ -12,7 +12,7 @@ store:
   workers: 1
   objects: {kind: builtin, count: 3, seed: 0, families: [box, cylinder, mug]}
   grasps: {num_candidates: 64, hard_negatives: 12, collision_points: 1500}
-  render: {views: 2, width: 160, height: 120}
+  render: {views: 2, tabletop_views: 0, width: 160, height: 120}
   cong: {num_queries: 16}
   split: {val_fraction: 0.34, test_fraction: 0.34}
 data:
