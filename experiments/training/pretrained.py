@@ -166,7 +166,14 @@ def git_commit() -> str:
         return "unknown"
 
 
-def train_command(model: str, run_dir: Path, args: argparse.Namespace) -> list[str]:
+def train_command(
+    model: str, run_dir: Path, args: argparse.Namespace, stage1: bool = False
+) -> list[str]:
+    """The ``cgs.train`` command of one model; stage 1 has no on-policy data yet, so the
+    evaluator takes the store's three kinds of grasps (the default ``data.evaluator_mix``)."""
+    overrides = MODEL_OVERRIDES.get(model, [])
+    if stage1:
+        overrides = [o for o in overrides if not o.startswith("data.evaluator_mix=")]
     return [
         "python",
         "-m",
@@ -180,7 +187,7 @@ def train_command(model: str, run_dir: Path, args: argparse.Namespace) -> list[s
         f"logger.save_dir={run_dir}",
         f"hydra.run.dir={run_dir}",
         f"seed={args.seed}",
-        *MODEL_OVERRIDES.get(model, []),
+        *overrides,
         *args.extra,
     ]
 
@@ -385,7 +392,7 @@ def main() -> None:
             stage1 = Path(args.runs) / "stage1" / name
             stage_args = argparse.Namespace(**vars(args))
             stage_args.extra = [f"data.extra_paths={json.dumps(mug)}", *user_extra, *STAGE1]
-            fit(name, stage1, train_command(name, stage1, stage_args), env)
+            fit(name, stage1, train_command(name, stage1, stage_args, stage1=True), env)
             init = stage1 / "checkpoints" / "last.ckpt"
         if name == "evaluator":
             onpolicy = onpolicy_grasps(Path(args.runs) / "onpolicy", env, args)
