@@ -23,7 +23,7 @@ bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER
   "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS/$dir" progress=false "$@"
 }
 # The shipped samplers as a user gets them (collision-aware ranking, 5 refinement steps).
-bench shipped sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0
+bench shipped sampler=vcgs,graspnet,graspnet_tai mode=constrained budget=100 $AREAS benchmark.random_k=0
 # A budget of 1000 as shipped.
 bench shipped sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0
 # vcgs's own grasps: collision-aware ranking without refinement, with the random-10.
