@@ -79,37 +79,36 @@ def ensure_store(store: Any, command: str = "") -> Path:
     return out
 
 
-def check_resume(cfg: DictConfig) -> None:
-    """Refuse ``ckpt_path`` when it is not a checkpoint of the configured model."""
-    from cgs.models import read_checkpoint
+def _check_checkpoint(cfg: DictConfig, key: str, hint: str = "") -> str | None:
+    """The checkpoint path at ``cfg[key]`` (None when unset), refused when it is not of the
+    configured model's kind and architecture; ``hint`` ends the architecture message."""
+    from cgs.models import CheckpointError, read_checkpoint
 
-    path = cfg.get("ckpt_path")
+    path = cfg.get(key)
     if not path:
-        return
+        return None
     hp = read_checkpoint(path, expected=[str(cfg.model.input_mode)])["hyper_parameters"]
     if hp["arch"] != cfg.model.get("arch", "paper"):
-        from cgs.models import CheckpointError
-
         raise CheckpointError(
-            f"ckpt_path {path}: expected a checkpoint of arch {cfg.model.arch!r} (model.arch), "
-            f"got arch {hp['arch']!r}; resume with model.arch={hp['arch']}"
+            f"{key} {path}: expected a checkpoint of arch {cfg.model.arch!r} (model.arch), "
+            f"got arch {hp['arch']!r}{hint.format(arch=hp['arch'])}"
         )
+    return str(path)
+
+
+def check_resume(cfg: DictConfig) -> None:
+    """Refuse ``ckpt_path`` when it is not a checkpoint of the configured model."""
+    _check_checkpoint(cfg, "ckpt_path", "; resume with model.arch={arch}")
 
 
 def init_weights(model: Any, cfg: DictConfig) -> None:
     """Start ``model`` from the weights of ``cfg.init_weights`` (a checkpoint of the same kind
     and architecture; optimiser state and epochs are not taken: that is ``ckpt_path``)."""
-    from cgs.models import CheckpointError, load_model, read_checkpoint
+    from cgs.models import CheckpointError, load_model
 
-    path = cfg.get("init_weights")
-    if not path:
+    path = _check_checkpoint(cfg, "init_weights")
+    if path is None:
         return
-    hp = read_checkpoint(path, expected=[str(cfg.model.input_mode)])["hyper_parameters"]
-    if hp["arch"] != cfg.model.get("arch", "paper"):
-        raise CheckpointError(
-            f"init_weights {path}: expected a checkpoint of arch {cfg.model.arch!r} "
-            f"(model.arch), got arch {hp['arch']!r}"
-        )
     source = load_model(path)
     try:
         model.load_state_dict(source.state_dict())
