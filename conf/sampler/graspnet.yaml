@@ -11,3 +11,6 @@ collision_check: true
 # Evaluator-guided refinement steps before ranking, as shipped (0: the sampler's own grasps; it
 # needs an evaluator: a checkpoint given without one samples unrefined).
 refine: 5
+# Metres of unseen space behind the observed surface taken as occupied: the benchmark gives the
+# camera (clouds are in its frame); 0 turns the occlusion check off.
+occlusion_depth: 0.0

@@ -128,6 +128,9 @@ def test_refinement_climbs_and_stays_on_the_area(sampler: cgs.GraspSampler) -> N
         ({"plane": [0.0, float("nan"), 1.0, 0.0]}, "finite"),
         ({"plane": Plane(np.array([0.0, 0.0, 2.0]), 0.0)}, "unit normal"),
         ({"obstacles": np.zeros((5, 2))}, r"obstacles: expected \(M, 3\)"),
+        ({"viewpoint": [0.0, 0.0]}, "viewpoint: expected 3 finite numbers"),
+        ({"viewpoint": [0.0, float("inf"), 0.0]}, "viewpoint: expected 3 finite numbers"),
+        ({"viewpoint": "camera"}, "viewpoint: expected 3 finite numbers"),
     ],
 )
 def test_bad_arguments_are_named(sampler: cgs.GraspSampler, kwargs: dict, match: str) -> None:
@@ -142,6 +145,10 @@ def test_bad_settings_are_named(sampler: cgs.GraspSampler) -> None:
         cgs.GraspSampler(sampler.sampler, collision_margin=-0.01)
     with pytest.raises(ValueError, match="collision_min_points"):
         cgs.GraspSampler(sampler.sampler, collision_min_points=0)
+    with pytest.raises(ValueError, match="occlusion_depth"):
+        cgs.GraspSampler(sampler.sampler, occlusion_depth=-0.01)
+    with pytest.raises(ValueError, match="occlusion_min_points"):
+        cgs.GraspSampler(sampler.sampler, occlusion_min_points=0)
     with pytest.raises(ValueError, match="refine: 3 steps need an evaluator"):
         cgs.GraspSampler(sampler.sampler).sample(pts, mask, n=5, refine=3)
 
@@ -171,3 +178,28 @@ def test_colliding_grasps_find_free_space(sampler: cgs.GraspSampler) -> None:
     assert (dist <= 0.03 + 1e-6).all()  # and still on the area
     again = refine_grasps(sampler.evaluator, ev_pts, poses, pts[mask], proposals=8, **kw)
     np.testing.assert_array_equal(again.poses, searched.poses)  # seeded
+
+
+def test_a_viewpoint_flags_grasps_reaching_behind_the_seen_surface(
+    sampler: cgs.GraspSampler,
+) -> None:
+    """The front half of a ball seen from a camera 40 cm away: with the camera known, grasps
+    whose gripper reaches into the space just behind that surface are flagged and ranked
+    last; without it (or with occlusion_depth 0) the flags are those of the points alone."""
+    rng = np.random.default_rng(3)
+    p = rng.normal(size=(2000, 3))
+    p = 0.05 * p / np.linalg.norm(p, axis=1, keepdims=True)
+    seen = p[p[:, 2] < 0] + [0.0, 0.0, 0.4]  # the camera at the origin looks along +z
+    mask = seen[:, 2] < 0.37
+    aware = cgs.GraspSampler(sampler.sampler, sampler.evaluator, occlusion_depth=0.03)
+    blind = aware.sample(seen, mask, n=200, seed=1)
+    known = aware.sample(seen, mask, n=200, seed=1, viewpoint=[0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(blind.poses, known.poses)
+    assert not blind.collides_occluded.any()
+    assert known.collides_occluded.any()  # an untrained CVAE puts its grasps in the ball
+    assert (known.collides == (blind.collides | known.collides_occluded)).all()
+    top = known.top(len(known))
+    first_flagged = int(np.argmax(top.collides))
+    assert not top.collides[:first_flagged].any() and top.collides[first_flagged:].all()
+    off = cgs.GraspSampler(sampler.sampler, sampler.evaluator, occlusion_depth=0.0)
+    assert not off.sample(seen, mask, n=50, seed=1, viewpoint=[0, 0, 0]).collides_occluded.any()

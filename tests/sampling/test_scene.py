@@ -7,7 +7,14 @@ import pytest
 import trimesh
 
 from cgs.geometry import get_gripper, random_rotations
-from cgs.sampling.scene import Plane, fit_plane, gripper_box_corners, gripper_collisions
+from cgs.sampling.scene import (
+    Plane,
+    fit_plane,
+    gripper_box_corners,
+    gripper_collisions,
+    gripper_volume_points,
+    occluded_points,
+)
 
 
 def _tilted_table_scene(seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -120,3 +127,65 @@ def test_collision_counts_match_a_brute_force_count() -> None:
             inside |= np.all((local >= b.min) & (local <= b.max), axis=1)
         assert count == inside.sum()
     assert flags.cloud_points.sum() > 0
+
+
+def _seen_sphere(radius: float = 0.05, z: float = 0.5) -> np.ndarray:
+    """What a camera at the origin looking along +z sees of a ball at (0, 0, z): the first hit
+    of each ray (ray casting, as the renderer does)."""
+    ball = trimesh.creation.icosphere(4, radius=radius)
+    ball.apply_translation([0.0, 0.0, z])
+    u = np.stack(np.meshgrid(np.linspace(-0.12, 0.12, 90), np.linspace(-0.12, 0.12, 90)), -1)
+    rays = np.c_[u.reshape(-1, 2), np.ones(90 * 90)]
+    rays /= np.linalg.norm(rays, axis=1, keepdims=True)
+    hits, _, _ = ball.ray.intersects_location(np.zeros_like(rays), rays, multiple_hits=False)
+    return hits
+
+
+def test_gripper_volume_points_fill_the_boxes() -> None:
+    pts = gripper_volume_points()
+    spec = get_gripper("panda")
+    inside = np.zeros(len(pts), bool)
+    for b in spec.boxes:
+        inside |= np.all((pts >= np.asarray(b.min) - 1e-12) & (pts <= np.asarray(b.max) + 1e-12), 1)
+    assert inside.all()
+    for b in spec.boxes:  # every box holds some points: both fingers and the palm's underside
+        assert np.all((pts >= b.min) & (pts <= b.max), axis=1).sum() >= 8
+    palm = spec.box("hand")
+    in_palm = np.all((pts >= palm.min) & (pts <= palm.max), axis=1)
+    assert pts[in_palm, 2].min() >= palm.max[2] - 0.03 - 1e-12
+
+
+def test_occluded_points_see_what_the_camera_could_not() -> None:
+    """A 10 cm ball 50 cm in front of the camera: a grasp from the camera's side whose fingers
+    slide past the visible cap into the ball's unseen body reaches into the occluded space; one
+    well off the ball, or wholly in front of it, does not; a thicker band flags more."""
+    seen = _seen_sphere()
+    eye = np.zeros(3)
+    wrap = _grasp(np.array([0.0, 0.0, 0.5]), [0, 0, 1])  # fingers inside the ball's sides
+    beside = _grasp(np.array([0.2, 0.0, 0.5]), [0, 0, 1])  # 15 cm to the side: rays miss it
+    front = _grasp(np.array([0.0, 0.0, 0.3]), [0, 0, 1])  # between the camera and the ball
+    grasps = np.stack([wrap, beside, front])
+    thin = occluded_points(grasps, seen, eye, depth=0.01)
+    thick = occluded_points(grasps, seen, eye, depth=0.05)
+    assert thick[0] > 0 and thick[1] == 0 and thick[2] == 0
+    assert thick[0] >= thin[0]
+    # A point cloud that does not know the camera is not flagged; one that does, is.
+    flags = gripper_collisions(grasps, seen, viewpoint=eye, occlusion_depth=0.05)
+    assert flags.occluded.tolist() == [True, False, False]
+    assert not gripper_collisions(grasps, seen).occluded.any()
+    assert gripper_collisions(grasps, seen, viewpoint=eye).occluded.tolist() == [False] * 3
+    # The brute-force count: a gripper point is occluded when the nearest-direction seen point
+    # is between 3 mm and `depth` nearer the camera than it.
+    local = gripper_volume_points()
+    q = local @ wrap[:3, :3].T + wrap[:3, 3]
+    r_seen = np.linalg.norm(seen, axis=1)
+    u_seen = seen / r_seen[:, None]
+    spacing = np.sort(np.linalg.norm(u_seen[:, None] - u_seen[None], axis=-1), axis=1)[:, 1]
+    radius = 2 * np.median(spacing)
+    count = 0
+    for x in q:
+        r = np.linalg.norm(x)
+        dist = np.linalg.norm(u_seen - x / r, axis=1)
+        j = int(dist.argmin())
+        count += bool(dist[j] <= radius and 0.003 < r - r_seen[j] < 0.05)
+    assert thick[0] == count

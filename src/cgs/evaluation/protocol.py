@@ -55,21 +55,24 @@ EXECUTED_SUCCESS = "_executed_success"
 under these keys; they are kept out of ``per_target.csv``."""
 
 
-def _takes_plane(sampler: Any) -> bool:
-    """Whether ``sampler.sample`` accepts ``plane=`` (the learned samplers do)."""
+def _takes(sampler: Any, key: str) -> bool:
+    """Whether ``sampler.sample`` accepts ``key=`` (the learned samplers take ``plane`` and
+    ``viewpoint``)."""
     try:
         params = inspect.signature(sampler.sample).parameters
     except (TypeError, ValueError):
         return False
-    return "plane" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
+    return key in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
 
 
 def _sample(sampler: Any, t: Target, num: int, seed: int) -> tuple[SampleResult, float]:
     kwargs: dict[str, Any] = (
         {"positives": t.positives} if getattr(sampler, "needs_positives", False) else {}
     )
-    if t.plane is not None and _takes_plane(sampler):
+    if t.plane is not None and _takes(sampler, "plane"):
         kwargs["plane"] = t.plane  # a tabletop view: the sampler knows the table, as cgs.sample
+    if _takes(sampler, "viewpoint"):
+        kwargs["viewpoint"] = np.zeros(3)  # clouds are in the camera frame, as a depth image's
     start = time.perf_counter()
     res = as_result(sampler.sample(t.points, t.mask, num, seed=seed, **kwargs))
     return res, time.perf_counter() - start

@@ -50,7 +50,10 @@ class LearnedSampler:
         evaluator: str | None = None,
         collision_check: bool = True,
         refine: int = 5,
+        occlusion_depth: float = 0.0,
     ) -> None:
+        from cgs.sampling.scene import check_margin
+
         if name not in LEARNED:
             raise ValueError(f"sampler.name: expected one of {list(LEARNED)}, got {name!r}")
         if isinstance(refine, bool) or not isinstance(refine, int) or refine < 0:
@@ -60,6 +63,7 @@ class LearnedSampler:
         self.evaluator = evaluator
         self.collision_check = bool(collision_check)
         self.refine = int(refine)
+        self.occlusion_depth = check_margin(occlusion_depth, "sampler.occlusion_depth")
         self.uses_target = name != "graspnet"
         self._sampler: Any = None
 
@@ -86,7 +90,10 @@ class LearnedSampler:
                         "sampler.checkpoint=CVAE.ckpt sampler.evaluator=EVAL.ckpt"
                     ) from None
             self._sampler = GraspSampler.from_pretrained(
-                self.name, collision_check=self.collision_check, refine=self.refine
+                self.name,
+                collision_check=self.collision_check,
+                refine=self.refine,
+                occlusion_depth=self.occlusion_depth,
             )
         else:
             for key, path in (("checkpoint", self.checkpoint), ("evaluator", self.evaluator)):
@@ -97,6 +104,7 @@ class LearnedSampler:
                 evaluator=Path(self.evaluator).expanduser() if self.evaluator else None,
                 collision_check=self.collision_check,
                 refine=self.refine if self.evaluator else 0,
+                occlusion_depth=self.occlusion_depth,
             )
             self.refine = self._sampler.refine
         expected = {"vcgs": "vcgs", "graspnet": "graspnet", "graspnet_tai": "tai"}[self.name]
@@ -135,11 +143,19 @@ class LearnedSampler:
         seed: int = 0,
         plane: Any = None,
         obstacles: Any = None,
+        viewpoint: Any = None,
     ) -> SampleResult:
         """``num`` grasps in the cloud's frame, scored by the evaluator (see :class:`Sampler`);
-        ``plane`` and ``obstacles`` (the scene) go to :meth:`cgs.GraspSampler.sample`."""
+        ``plane``, ``obstacles`` (the scene) and ``viewpoint`` (the camera) go to
+        :meth:`cgs.GraspSampler.sample`."""
         g = self.load()._sampler.sample(
-            points, target_mask, n=int(num), seed=int(seed), plane=plane, obstacles=obstacles
+            points,
+            target_mask,
+            n=int(num),
+            seed=int(seed),
+            plane=plane,
+            obstacles=obstacles,
+            viewpoint=viewpoint,
         )
         return SampleResult(g.poses, g.scores, g.collides)
 

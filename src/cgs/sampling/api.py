@@ -90,6 +90,9 @@ class Grasps:
             without a plane).
         points_in_gripper: (n,) int64, observed points inside the open gripper's boxes.
         refined: refinement steps applied (0: the sampler's own grasps).
+        collides_occluded: (n,) bool, the open gripper reaches into the unseen space just
+            behind the observed surface (all False unless a ``viewpoint`` was given and the
+            sampler's ``occlusion_depth`` is above 0).
     """
 
     poses: np.ndarray
@@ -100,9 +103,12 @@ class Grasps:
     collides_plane: np.ndarray | None = None
     points_in_gripper: np.ndarray | None = None
     refined: int = 0
+    collides_occluded: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.poses)
+        if self.collides_occluded is None:
+            self.collides_occluded = np.zeros(n, bool)
         if self.collides_points is None:
             self.collides_points = np.zeros(n, bool)
         if self.collides_plane is None:
@@ -118,6 +124,7 @@ class Grasps:
             ("collides_points", (n,)),
             ("collides_plane", (n,)),
             ("points_in_gripper", (n,)),
+            ("collides_occluded", (n,)),
         ):
             if getattr(self, name).shape != shape:
                 raise ValueError(f"{name}: expected shape {shape}, got {getattr(self, name).shape}")
@@ -127,13 +134,15 @@ class Grasps:
 
     @property
     def collides(self) -> np.ndarray:
-        """(n,) bool, colliding with the observed points or the support plane."""
+        """(n,) bool, colliding with the observed points, the support plane or the unseen
+        space just behind the observed surface."""
         assert self.collides_points is not None and self.collides_plane is not None
-        return self.collides_points | self.collides_plane
+        assert self.collides_occluded is not None
+        return self.collides_points | self.collides_plane | self.collides_occluded
 
     def _take(self, idx: np.ndarray) -> Grasps:
         assert self.collides_points is not None and self.collides_plane is not None
-        assert self.points_in_gripper is not None
+        assert self.points_in_gripper is not None and self.collides_occluded is not None
         return Grasps(
             self.poses[idx],
             self.scores[idx],
@@ -143,6 +152,7 @@ class Grasps:
             self.collides_plane[idx],
             self.points_in_gripper[idx],
             self.refined,
+            self.collides_occluded[idx],
         )
 
     def order(self) -> np.ndarray:
@@ -176,7 +186,8 @@ class Grasps:
             return (
                 f"no free grasp on the target area: all {int(on.sum())} on-target grasps "
                 f"collide ({int((on & self.collides_points).sum())} enclose observed points, "
-                f"{int((on & self.collides_plane).sum())} reach below the plane)"
+                f"{int((on & self.collides_plane).sum())} reach below the plane, "
+                f"{int((on & self.collides_occluded).sum())} reach behind the seen surface)"
             )
         return None
 
@@ -239,6 +250,11 @@ class GraspSampler:
         refine_top: at most this many grasps are refined per call: the best-scored ones on the
             target area (grasps off it are left as sampled), so that refinement costs the same
             at any ``n``.
+        occlusion_depth: with a ``viewpoint`` given to :meth:`sample`, a grasp whose open
+            gripper reaches into the unseen space up to this many metres behind the observed
+            surface is flagged (``collides_occluded``) like one enclosing observed points
+            (:func:`cgs.sampling.scene.occluded_points`); 0 turns the check off.
+        occlusion_min_points: gripper volume points in that space that make a collision (>= 1).
     """
 
     def __init__(
@@ -251,6 +267,8 @@ class GraspSampler:
         collision_min_points: int = 1,
         refine: int = 0,
         refine_top: int = 100,
+        occlusion_depth: float = 0.0,
+        occlusion_min_points: int = 1,
     ) -> None:
         from cgs.models import GraspCVAEModule, GraspEvaluatorModule
         from cgs.sampling.antipodal import AntipodalSampler
@@ -288,6 +306,16 @@ class GraspSampler:
         if refine_top < 1:
             raise ValueError(f"refine_top: expected an integer >= 1, got {refine_top}")
         self.refine_top = int(refine_top)
+        self.occlusion_depth = check_margin(occlusion_depth, "occlusion_depth")
+        if (
+            isinstance(occlusion_min_points, bool)
+            or not isinstance(occlusion_min_points, numbers.Integral)
+            or occlusion_min_points < 1
+        ):
+            raise ValueError(
+                f"occlusion_min_points: expected an integer >= 1, got {occlusion_min_points!r}"
+            )
+        self.occlusion_min_points = int(occlusion_min_points)
         if isinstance(sampler, GraspCVAEModule):
             sampler.eval()
             self.mode = sampler.input_mode
@@ -375,6 +403,7 @@ class GraspSampler:
         plane: Any = None,
         obstacles: Any = None,
         refine: int | None = None,
+        viewpoint: Any = None,
     ) -> Grasps:
         """Sample exactly ``n`` grasps on a cloud, flagged and ready to rank.
 
@@ -396,6 +425,10 @@ class GraspSampler:
                 score with their centers kept within ``d`` of it, a step into collision refused
                 and colliding grasps searching free space
                 (:func:`cgs.sampling.refine.refine_grasps`).
+            viewpoint: (3,) the position of the camera that saw ``obstacles`` (or ``points``),
+                same frame: ``(0, 0, 0)`` for a cloud in the camera frame. With it, grasps
+                reaching into the unseen space just behind the observed surface are flagged
+                too (see ``occlusion_depth``). None: not known, no such check.
 
         Returns:
             :class:`Grasps` in the frame of ``points``, in sampling order, with on-target and
@@ -406,7 +439,8 @@ class GraspSampler:
                 metres such as millimetres), a mask of the wrong length or without a target
                 point, a non-integer or non-positive ``n``, a negative ``seed``, a negative or
                 non-integer ``refine`` (or ``refine`` without an evaluator), a plane that is
-                not finite or not unit, obstacles that are not (M, 3) finite points.
+                not finite or not unit, obstacles that are not (M, 3) finite points, a
+                viewpoint that is not 3 finite numbers.
         """
         pts = check_cloud(points, "points", min_points=MIN_POINTS)
         mask = _check_mask(target_mask, len(pts))
@@ -415,6 +449,7 @@ class GraspSampler:
         steps = self.refine if refine is None else _check_refine(refine, self.evaluator is not None)
         support = as_plane(plane)
         obs = pts if obstacles is None else _check_obstacles(obstacles)
+        eye = _check_viewpoint(viewpoint)
         rng = np.random.default_rng(seed)
         centroid = pts.mean(axis=0)
         local = pts - centroid  # the network frame: the input frame translated to the centroid
@@ -467,13 +502,16 @@ class GraspSampler:
                 margin=self.collision_margin,
                 min_points=self.collision_min_points,
                 seed=seed,
+                viewpoint=eye,
+                occlusion_depth=self.occlusion_depth,
+                min_occluded=self.occlusion_min_points,
             )
             poses, scores = poses.copy(), np.asarray(scores, np.float64).copy()
             poses[sel], scores[sel] = out.poses, out.scores
         centers = np.asarray(center_points(poses, self.gripper), np.float64)
         dist, _ = cKDTree(pts[mask]).query(centers, k=1, distance_upper_bound=self.d * 1.0001)
         on_t = dist <= self.d
-        flags = self.collisions(poses, obs, support)
+        flags = self.collisions(poses, obs, support, eye)
         return Grasps(
             poses,
             scores,
@@ -483,13 +521,20 @@ class GraspSampler:
             flags.plane,
             flags.cloud_points,
             refined=steps,
+            collides_occluded=flags.occluded,
         )
 
-    def collisions(self, poses: np.ndarray, obstacles: np.ndarray, plane: Plane | None) -> Any:
+    def collisions(
+        self,
+        poses: np.ndarray,
+        obstacles: np.ndarray,
+        plane: Plane | None,
+        viewpoint: np.ndarray | None = None,
+    ) -> Any:
         """The :class:`~cgs.sampling.scene.CollisionFlags` of ``poses`` with this sampler's
         gripper and settings (all False when ``collision_check`` is off)."""
         if not self.collision_check:
-            obstacles, plane = np.zeros((0, 3)), None
+            obstacles, plane, viewpoint = np.zeros((0, 3)), None, None
         return gripper_collisions(
             poses,
             obstacles,
@@ -497,6 +542,9 @@ class GraspSampler:
             self.gripper,
             self.collision_margin,
             self.collision_min_points,
+            viewpoint,
+            self.occlusion_depth,
+            self.occlusion_min_points,
         )
 
 
@@ -509,6 +557,18 @@ def _check_refine(refine: Any, has_evaluator: bool) -> int:
             "build it with an evaluator or pass refine=0"
         )
     return int(refine)
+
+
+def _check_viewpoint(viewpoint: Any) -> np.ndarray | None:
+    if viewpoint is None:
+        return None
+    try:
+        eye = np.asarray(viewpoint, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"viewpoint: expected 3 finite numbers, got {viewpoint!r}") from None
+    if eye.shape != (3,) or not np.isfinite(eye).all():
+        raise ValueError(f"viewpoint: expected 3 finite numbers, got {viewpoint!r}")
+    return eye
 
 
 def _check_obstacles(obstacles: Any) -> np.ndarray:

@@ -115,6 +115,9 @@ def refine_grasps(
     proposals: int = 8,
     backoff_m: float = 0.03,
     seed: int = 0,
+    viewpoint: np.ndarray | None = None,
+    occlusion_depth: float = 0.0,
+    min_occluded: int = 1,
 ) -> Refined:
     """Move grasps up the evaluator's score, centers held within ``d`` of the target area.
 
@@ -136,6 +139,9 @@ def refine_grasps(
         proposals: random moves tried per step for each colliding grasp (0: gradient only).
         backoff_m: largest back-off along the approach axis of a proposal, metres.
         seed: randomness of the proposals.
+        viewpoint, occlusion_depth, min_occluded: the camera that saw ``obstacles`` and how
+            the unseen space behind them counts in the penalty
+            (:func:`~cgs.sampling.scene.gripper_collisions`).
 
     Returns:
         The :class:`Refined` grasps (same order).
@@ -160,7 +166,9 @@ def refine_grasps(
     def penalised(g: np.ndarray, prob: np.ndarray) -> np.ndarray:
         if not check_collisions or not len(g):
             return prob
-        hit = gripper_collisions(g, obs, plane, gripper, margin, min_points).any
+        hit = gripper_collisions(
+            g, obs, plane, gripper, margin, min_points, viewpoint, occlusion_depth, min_occluded
+        ).any
         return prob - collision_penalty * hit
 
     def project(g: np.ndarray) -> np.ndarray:

@@ -29,6 +29,8 @@ __all__ = [
     "fit_plane",
     "gripper_box_corners",
     "gripper_collisions",
+    "gripper_volume_points",
+    "occluded_points",
 ]
 
 
@@ -162,16 +164,114 @@ class CollisionFlags:
             a plane).
         cloud: (G,) bool, observed points fall inside the open gripper's boxes.
         cloud_points: (G,) int64, how many observed points fall inside.
+        occluded: (G,) bool, the open gripper reaches into the space just behind the observed
+            surface, as seen from the viewpoint (all False without a viewpoint).
+        occluded_points: (G,) int64, how many of the gripper's volume points lie there.
     """
 
     plane: np.ndarray
     cloud: np.ndarray
     cloud_points: np.ndarray
+    occluded: np.ndarray | None = None
+    occluded_points: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        n = len(self.cloud)
+        if self.occluded is None:
+            object.__setattr__(self, "occluded", np.zeros(n, bool))
+        if self.occluded_points is None:
+            object.__setattr__(self, "occluded_points", np.zeros(n, np.int64))
 
     @property
     def any(self) -> np.ndarray:
-        """(G,) bool, colliding with the plane or the points."""
-        return self.plane | self.cloud
+        """(G,) bool, colliding with the plane, the points or the occluded space behind them."""
+        assert self.occluded is not None
+        return self.plane | self.cloud | self.occluded
+
+
+def gripper_volume_points(
+    gripper: str | GripperSpec = "panda", spacing: float = 0.012, palm_depth: float = 0.03
+) -> np.ndarray:
+    """(P, 3) points filling the open gripper's collision boxes, grasp frame.
+
+    Each finger box is filled whole on a grid of about ``spacing``; a hand box only in its
+    lowest ``palm_depth`` along the approach axis (the part that meets the object first: the
+    rest of the hand is above it), on a grid twice as coarse.
+    """
+    spec = get_gripper(gripper)
+    out = []
+    for b in spec.boxes:
+        lo, hi = np.asarray(b.min, float), np.asarray(b.max, float)
+        step = spacing
+        if b.link == "hand":
+            lo = lo.copy()
+            lo[2] = max(lo[2], hi[2] - palm_depth)
+            step = 2 * spacing
+        axes = [
+            np.linspace(lo[k], hi[k], max(2, round((hi[k] - lo[k]) / step) + 1)) for k in range(3)
+        ]
+        out.append(np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3))
+    return np.concatenate(out)
+
+
+def occluded_points(
+    grasps: np.ndarray,
+    observed: np.ndarray,
+    viewpoint: np.ndarray,
+    gripper: str | GripperSpec = "panda",
+    depth: float = 0.02,
+    tolerance: float = 0.003,
+) -> np.ndarray:
+    """How many of each open gripper's volume points lie just behind the observed surface.
+
+    A depth camera at ``viewpoint`` saw ``observed``: the space between the camera and those
+    points is free, and a ray that hit nothing passed through free space; what lies behind the
+    surface is unseen. An object goes on behind what the camera saw, so a gripper point on the
+    ray of an observed point, between ``tolerance`` and ``depth`` behind it, is most likely
+    inside the object (the unseen side a grasp collides with); a point farther behind is
+    unknown and counted free. The ray of a gripper point is matched to the observed point of
+    nearest direction within twice the cloud's median angular spacing.
+
+    Args:
+        grasps: (G, 4, 4) poses, the cloud's frame.
+        observed: (M, 3) the points the camera saw, same frame.
+        viewpoint: (3,) the camera's position, same frame (the origin of a camera-frame cloud).
+        gripper: gripper name or spec (its collision boxes: :func:`gripper_volume_points`).
+        depth: thickness behind the observed surface taken as occupied, metres.
+        tolerance: depth behind the surface still counted as the surface itself (noise), metres.
+
+    Returns:
+        (G,) int64 counts.
+    """
+    g = np.asarray(grasps, dtype=np.float64)
+    obs = np.asarray(observed, dtype=np.float64).reshape(-1, 3)
+    eye = np.asarray(viewpoint, dtype=np.float64).reshape(3)
+    counts = np.zeros(len(g), np.int64)
+    if len(obs) < 2 or not len(g):
+        return counts
+    ray = obs - eye
+    rng = np.linalg.norm(ray, axis=1)
+    keep = rng > 1e-9
+    ray, rng = ray[keep], rng[keep]
+    unit = ray / rng[:, None]
+    tree = cKDTree(unit)
+    spacing, _ = tree.query(unit, k=2)
+    radius = max(2.0 * float(np.median(spacing[:, 1])), 1e-5)
+    local = gripper_volume_points(gripper)
+    step = max(1, DENSE_BUDGET // len(local))
+    for s in range(0, len(g), step):
+        t = g[s : s + step]
+        q = np.einsum("gij,pj->gpi", t[:, :3, :3], local) + t[:, None, :3, 3] - eye
+        r = np.linalg.norm(q, axis=-1)
+        dist, idx = tree.query(
+            (q / np.maximum(r, 1e-12)[..., None]).reshape(-1, 3), distance_upper_bound=radius
+        )
+        hit = np.isfinite(dist)
+        behind = np.zeros(len(dist))
+        behind[hit] = r.reshape(-1)[hit] - rng[idx[hit]]
+        occ = hit & (behind > tolerance) & (behind < depth)
+        counts[s : s + step] = occ.reshape(len(t), -1).sum(axis=1)
+    return counts
 
 
 def gripper_collisions(
@@ -181,6 +281,9 @@ def gripper_collisions(
     gripper: str | GripperSpec = "panda",
     margin: float = 0.0,
     min_points: int = 1,
+    viewpoint: np.ndarray | None = None,
+    occlusion_depth: float = 0.0,
+    min_occluded: int = 1,
 ) -> CollisionFlags:
     """Collision flags of each grasp's open gripper against a plane and observed points.
 
@@ -194,6 +297,11 @@ def gripper_collisions(
             ``margin`` above the plane.
         min_points: observed points inside the boxes that make a collision (more than 1
             tolerates depth noise).
+        viewpoint: (3,) where the camera that saw ``obstacles`` was, the cloud's frame; with
+            ``occlusion_depth > 0`` a grasp reaching into the unseen space just behind the
+            observed surface is flagged too (:func:`occluded_points`). None: no such check.
+        occlusion_depth: thickness behind the observed surface taken as occupied, metres.
+        min_occluded: gripper volume points there that make a collision.
     Returns:
         The flags.
     """
@@ -240,7 +348,12 @@ def gripper_collisions(
                     & ((z >= lo[k, 2]) & (z <= hi[k, 2]))
                 )
             counts[s : s + step] = inside.sum(axis=1)
-    return CollisionFlags(on_plane, counts >= min_points, counts)
+    occluded = np.zeros(n, np.int64)
+    if viewpoint is not None and occlusion_depth > 0 and len(obs) and n:
+        occluded = occluded_points(g, obs, viewpoint, spec, occlusion_depth)
+    return CollisionFlags(
+        on_plane, counts >= min_points, counts, occluded >= min_occluded, occluded
+    )
 
 
 def check_margin(margin: object, name: str = "collision_margin") -> float:
