@@ -26,6 +26,7 @@ plane_iterations: 500
 cloud_collisions: true
 collision_margin: 0.0
 collision_min_points: 1
+viewpoint: null           # the camera in a cloud input's frame, [x,y,z] (a depth input's is its origin): learned samplers then rank grasps reaching behind what it saw lower
 top_k: 10                 # kept grasps wanted (and drawn)
 up: null
 png: true

@@ -11,6 +11,10 @@ collision_check: true
 # Evaluator-guided refinement steps before ranking, as shipped (0: the sampler's own grasps; it
 # needs an evaluator: a checkpoint given without one samples unrefined).
 refine: 5
-# Metres of unseen space behind the observed surface taken as occupied: the benchmark gives the
-# camera (clouds are in its frame); 0 turns the occlusion check off.
-occlusion_depth: 0.0
+# With the camera known (the benchmark's clouds are in its frame; cgs.sample's depth images),
+# the unseen space up to occlusion_depth metres behind the seen surface counts as occupied: a
+# grasp's share of its gripper's volume there costs occlusion_weight times that share in the
+# ranking and in refinement (picked on benchmark_set=tune: experiments/grasp_quality/);
+# occlusion_depth=0 turns it off.
+occlusion_depth: 0.05
+occlusion_weight: 8.0

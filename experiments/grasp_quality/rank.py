@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cgs.sampling.scene import collision_aware_order, occluded_points
+from cgs.sampling.scene import collision_aware_order, gripper_volume_points, occluded_points
 from cgs.sim.episode import Outcome
 
 TOP_K = 10
@@ -45,12 +45,16 @@ def load(pool: Path) -> list[dict]:
     return out
 
 
-def top_success(item: dict, extra: np.ndarray | None) -> tuple[float, np.ndarray]:
-    """Success share of the top 10 and their outcomes (-1: through the table)."""
+def top_success(
+    item: dict, extra: np.ndarray | None, cost: np.ndarray | None = None
+) -> tuple[float, np.ndarray]:
+    """Success share of the top 10 and their outcomes (-1: through the table); ``extra`` adds
+    collision flags, ``cost`` is subtracted from the score."""
     collides = item["cloud"] | item["plane"]
     if extra is not None:
         collides = collides | extra
-    order = collision_aware_order(item["score"], collides)[:TOP_K]
+    score = item["score"] if cost is None else item["score"] - cost
+    order = collision_aware_order(score, collides)[:TOP_K]
     o = item["outcome"][order]
     return (float((o == Outcome.SUCCESS).mean()) if len(o) else 0.0), o
 
@@ -60,6 +64,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("pool", type=Path)
     ap.add_argument("--depths", type=float, nargs="+", default=[0.01, 0.02, 0.03, 0.05, 0.1])
     ap.add_argument("--min-points", type=int, nargs="+", default=[1, 3, 10])
+    ap.add_argument("--weights", type=float, nargs="+", default=[0.5, 1, 2, 4])
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args(argv)
     meta = json.loads((args.pool / "pool.json").read_text())
@@ -125,6 +130,38 @@ def main(argv: list[str] | None = None) -> None:
                     f"{100 * row['free']:5.1f}/{100 * row['tabletop']:5.1f}   "
                     f"{100 * row['initial_collision']:5.1f}   {row['p_coll_flagged']:.2f}  "
                     f"{row['p_coll_unflagged']:.2f}  {100 * row['flagged']:5.1f}"
+                )
+        print("  soft: score - w * (occluded share of the gripper's volume points)")
+        print("  depth      w  success   [95 % paired CI]             free/tabletop  coll%")
+        n_local = len(gripper_volume_points())
+        for depth in args.depths:
+            for w in args.weights:
+                res = [
+                    top_success(i, None, w * c / n_local)
+                    for i, c in zip(its, counts_by_depth[depth], strict=True)
+                ]
+                succ = np.array([r[0] for r in res])
+                o = np.concatenate([r[1] for r in res])
+                gain = succ - base
+                boot = [gain[rng.integers(0, len(gain), len(gain))].mean() for _ in range(2000)]
+                lo, hi = np.percentile(boot, [2.5, 97.5])
+                row = {
+                    "sampler": name,
+                    "depth": depth,
+                    "weight": w,
+                    "success": float(succ.mean()),
+                    "gain": float(gain.mean()),
+                    "gain_ci": [float(lo), float(hi)],
+                    "free": float(succ[free].mean()),
+                    "tabletop": float(succ[~free].mean()),
+                    "initial_collision": float((o == Outcome.INITIAL_COLLISION).mean()),
+                }
+                report["rows"].append(row)
+                print(
+                    f"  {depth:5.3f} {w:6.2f}  {100 * row['success']:5.1f} %  "
+                    f"{100 * row['gain']:+5.1f} [{100 * lo:+5.1f}, {100 * hi:+5.1f}]   "
+                    f"{100 * row['free']:5.1f}/{100 * row['tabletop']:5.1f}   "
+                    f"{100 * row['initial_collision']:5.1f}"
                 )
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))

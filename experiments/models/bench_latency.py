@@ -8,10 +8,12 @@ sampling, scoring, on-target test, collision check: the shipped ranking) for n g
 median of ``--repeats`` runs after one warm-up is reported. The one-pass network is also timed
 without the collision check (``collision_check=False``: the paper's ranking), and the shipped
 vcgs + evaluator with and without its 5 steps of refinement (random weights rarely reach the
-target area, where refinement works). Prints a table, then as its last line one JSON object with
+target area, where refinement works); rows marked occlusion give the camera (``viewpoint``), so
+the occlusion-aware check runs too. Prints a table, then as its last line one JSON object with
 ``t100_paper``, ``t1000_paper``, ``t100_fast``, ``t1000_fast``, ``t10000_fast``,
-``t<n>_fast_nocheck``, ``t<n>_fast_shipped_norefine``, ``t<n>_fast_shipped_refine5`` (seconds) and ``speedup_1000`` (paper / fast at
-1000), plus the load average and thread count.
+``t<n>_fast_nocheck``, ``t<n>_fast_occlusion``, ``t<n>_fast_shipped_norefine``,
+``t<n>_fast_shipped_refine5`` (and their ``_occlusion`` twins; seconds) and ``speedup_1000``
+(paper / fast at 1000), plus the load average and thread count.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from benchkit import median_seconds, model_kwargs
 
 import cgs
 from cgs.models import GraspCVAEModule, GraspEvaluatorModule
+from cgs.sampling.api import SHIPPED_OCCLUSION
 
 
 def cloud(n: int = 1024, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -40,12 +43,18 @@ def cloud(n: int = 1024, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
 
 
 def median_time(
-    sampler: cgs.GraspSampler, pts: np.ndarray, mask: np.ndarray, n: int, r: int, refine: int = 0
+    sampler: cgs.GraspSampler,
+    pts: np.ndarray,
+    mask: np.ndarray,
+    n: int,
+    r: int,
+    refine: int = 0,
+    viewpoint: np.ndarray | None = None,
 ) -> float:
     seeds = iter(range(r + 1))  # the warm-up samples with seed 0, timed run i with seed i + 1
 
     def run() -> None:
-        g = sampler.sample(pts, mask, n=n, seed=next(seeds), refine=refine)
+        g = sampler.sample(pts, mask, n=n, seed=next(seeds), refine=refine, viewpoint=viewpoint)
         assert len(g) == n
 
     return median_seconds(run, r)
@@ -60,12 +69,14 @@ def main() -> None:
     torch.manual_seed(0)
     pts, mask = cloud()
     res: dict[str, float] = {}
-    # (arch, variant, collision check, refinement steps, budgets)
+    # (arch, variant, collision check, refinement steps, budgets, camera known)
     rows = [
-        ("paper", "", True, 0, (100, 1000)),
-        ("fast", "", True, 0, (100, 1000, 10000)),
-        ("fast", "_nocheck", False, 0, (100, 1000, 10000)),
+        ("paper", "", True, 0, (100, 1000), False),
+        ("fast", "", True, 0, (100, 1000, 10000), False),
+        ("fast", "_nocheck", False, 0, (100, 1000, 10000), False),
+        ("fast", "_occlusion", True, 0, (100, 1000, 10000), True),
     ]
+    eye = np.zeros(3)  # the cloud is in the camera frame
     print(
         f"cloud: {len(pts)} points, target area {mask.mean():.0%} of them; threads {args.threads}"
     )
@@ -77,23 +88,35 @@ def main() -> None:
         )
         for arch in ("paper", "fast")
     }
-    for arch, variant, check, refine, ns in rows:
-        sampler = cgs.GraspSampler(*nets[arch], collision_check=check)
-        what = ("collision check" if check else "score only") + (
-            f", refine {refine}" * bool(refine)
+    for arch, variant, check, refine, ns, camera in rows:
+        sampler = cgs.GraspSampler(
+            *nets[arch],
+            collision_check=check,
+            occlusion_depth=SHIPPED_OCCLUSION["depth"],
+            occlusion_weight=SHIPPED_OCCLUSION["weight"],
+        )
+        what = (
+            ("collision check" if check else "score only")
+            + (f", refine {refine}" * bool(refine))
+            + (" + occlusion" if camera else "")
         )
         for n in ns:
-            t = median_time(sampler, pts, mask, n, args.repeats, refine)
+            t = median_time(sampler, pts, mask, n, args.repeats, refine, eye if camera else None)
             res[f"t{n}_{arch}{variant}"] = round(t, 4)
             print(f"{arch:<6} {what:<20} {n:>6} {t:>9.4f} {n / t:>9.0f}", flush=True)
     # Refinement moves the grasps on the target area, which random weights rarely reach: it is
     # timed with the shipped weights (vcgs + evaluator), with and without it.
     shipped = cgs.GraspSampler.from_pretrained("vcgs")
-    for refine, variant in ((0, "_shipped_norefine"), (5, "_shipped_refine5")):
+    for refine, variant, camera in (
+        (0, "_shipped_norefine", False),
+        (5, "_shipped_refine5", False),
+        (0, "_shipped_norefine_occlusion", True),
+        (5, "_shipped_refine5_occlusion", True),
+    ):
         for n in (100, 1000):
-            t = median_time(shipped, pts, mask, n, args.repeats, refine)
+            t = median_time(shipped, pts, mask, n, args.repeats, refine, eye if camera else None)
             res[f"t{n}_fast{variant}"] = round(t, 4)
-            what = f"shipped, refine {refine}"
+            what = f"shipped, refine {refine}" + (" + occl." if camera else "")
             print(f"{'fast':<6} {what:<20} {n:>6} {t:>9.4f} {n / t:>9.0f}", flush=True)
     res["speedup_1000"] = round(res["t1000_paper"] / res["t1000_fast"], 1)
     res["load_average_1min"] = os.getloadavg()[0]

@@ -147,8 +147,8 @@ def test_bad_settings_are_named(sampler: cgs.GraspSampler) -> None:
         cgs.GraspSampler(sampler.sampler, collision_min_points=0)
     with pytest.raises(ValueError, match="occlusion_depth"):
         cgs.GraspSampler(sampler.sampler, occlusion_depth=-0.01)
-    with pytest.raises(ValueError, match="occlusion_min_points"):
-        cgs.GraspSampler(sampler.sampler, occlusion_min_points=0)
+    with pytest.raises(ValueError, match="occlusion_weight"):
+        cgs.GraspSampler(sampler.sampler, occlusion_weight=float("nan"))
     with pytest.raises(ValueError, match="refine: 3 steps need an evaluator"):
         cgs.GraspSampler(sampler.sampler).sample(pts, mask, n=5, refine=3)
 
@@ -180,26 +180,31 @@ def test_colliding_grasps_find_free_space(sampler: cgs.GraspSampler) -> None:
     np.testing.assert_array_equal(again.poses, searched.poses)  # seeded
 
 
-def test_a_viewpoint_flags_grasps_reaching_behind_the_seen_surface(
+def test_a_viewpoint_ranks_grasps_reaching_behind_the_seen_surface_lower(
     sampler: cgs.GraspSampler,
 ) -> None:
-    """The front half of a ball seen from a camera 40 cm away: with the camera known, grasps
-    whose gripper reaches into the space just behind that surface are flagged and ranked
-    last; without it (or with occlusion_depth 0) the flags are those of the points alone."""
+    """The front half of a ball seen from a camera 40 cm away: with the camera known, each
+    grasp's share of its gripper in the space just behind that surface is measured and costs
+    ``occlusion_weight`` times that share in the ranking; without it (or with
+    ``occlusion_depth`` 0) the ranking is the evaluator's alone."""
     rng = np.random.default_rng(3)
     p = rng.normal(size=(2000, 3))
     p = 0.05 * p / np.linalg.norm(p, axis=1, keepdims=True)
     seen = p[p[:, 2] < 0] + [0.0, 0.0, 0.4]  # the camera at the origin looks along +z
     mask = seen[:, 2] < 0.37
-    aware = cgs.GraspSampler(sampler.sampler, sampler.evaluator, occlusion_depth=0.03)
+    aware = cgs.GraspSampler(
+        sampler.sampler, sampler.evaluator, occlusion_depth=0.05, occlusion_weight=4.0
+    )
     blind = aware.sample(seen, mask, n=200, seed=1)
     known = aware.sample(seen, mask, n=200, seed=1, viewpoint=[0.0, 0.0, 0.0])
-    np.testing.assert_array_equal(blind.poses, known.poses)
-    assert not blind.collides_occluded.any()
-    assert known.collides_occluded.any()  # an untrained CVAE puts its grasps in the ball
-    assert (known.collides == (blind.collides | known.collides_occluded)).all()
-    top = known.top(len(known))
-    first_flagged = int(np.argmax(top.collides))
-    assert not top.collides[:first_flagged].any() and top.collides[first_flagged:].all()
+    np.testing.assert_array_equal(blind.poses, known.poses)  # no refinement: the same grasps
+    assert not blind.occluded_share.any()
+    assert known.occluded_share.any() and known.occluded_share.max() <= 1.0
+    np.testing.assert_allclose(known.ranking_scores, known.scores - 4.0 * known.occluded_share)
+    np.testing.assert_array_equal(known.collides, blind.collides)  # a cost, not a collision
+    order = known.order()
+    assert np.array_equal(order, collision_aware_order(known.ranking_scores, known.collides))
+    top = known.top(5)
+    np.testing.assert_allclose(top.occluded_share, known.occluded_share[order[:5]])
     off = cgs.GraspSampler(sampler.sampler, sampler.evaluator, occlusion_depth=0.0)
-    assert not off.sample(seen, mask, n=50, seed=1, viewpoint=[0, 0, 0]).collides_occluded.any()
+    assert not off.sample(seen, mask, n=50, seed=1, viewpoint=[0, 0, 0]).occluded_share.any()

@@ -171,9 +171,11 @@ def test_occluded_points_see_what_the_camera_could_not() -> None:
     assert thick[0] >= thin[0]
     # A point cloud that does not know the camera is not flagged; one that does, is.
     flags = gripper_collisions(grasps, seen, viewpoint=eye, occlusion_depth=0.05)
-    assert flags.occluded.tolist() == [True, False, False]
-    assert not gripper_collisions(grasps, seen).occluded.any()
-    assert gripper_collisions(grasps, seen, viewpoint=eye).occluded.tolist() == [False] * 3
+    np.testing.assert_allclose(flags.occluded_share, thick / len(gripper_volume_points()))
+    assert flags.occluded_share[0] > 0 and not flags.occluded_share[1:].any()
+    assert (flags.any == gripper_collisions(grasps, seen).any).all()  # a cost, not a collision
+    assert not gripper_collisions(grasps, seen).occluded_share.any()
+    assert not gripper_collisions(grasps, seen, viewpoint=eye).occluded_share.any()
     # The brute-force count: a gripper point is occluded when the nearest-direction seen point
     # is between 3 mm and `depth` nearer the camera than it.
     local = gripper_volume_points()

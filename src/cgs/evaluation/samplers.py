@@ -39,6 +39,11 @@ class LearnedSampler:
             samplers take :data:`cgs.sampling.api.SHIPPED_REFINE` = 5). They need an evaluator:
             a checkpoint given without one samples unrefined (its effective ``refine`` is 0,
             and the job is named so).
+        occlusion_depth: metres of unseen space behind the observed surface taken as
+            occupied when the camera is known (the benchmark gives it: clouds are in its
+            frame); 0 turns the occlusion cost off (``GraspSampler(occlusion_depth=...)``).
+        occlusion_weight: the cost of a grasp's share of its gripper's volume in that space,
+            subtracted from its score (``GraspSampler(occlusion_weight=...)``).
 
     Nothing is read until :meth:`load` (or the first :meth:`sample`).
     """
@@ -51,6 +56,7 @@ class LearnedSampler:
         collision_check: bool = True,
         refine: int = 5,
         occlusion_depth: float = 0.0,
+        occlusion_weight: float = 0.0,
     ) -> None:
         from cgs.sampling.scene import check_margin
 
@@ -64,6 +70,7 @@ class LearnedSampler:
         self.collision_check = bool(collision_check)
         self.refine = int(refine)
         self.occlusion_depth = check_margin(occlusion_depth, "sampler.occlusion_depth")
+        self.occlusion_weight = check_margin(occlusion_weight, "sampler.occlusion_weight")
         self.uses_target = name != "graspnet"
         self._sampler: Any = None
 
@@ -94,6 +101,7 @@ class LearnedSampler:
                 collision_check=self.collision_check,
                 refine=self.refine,
                 occlusion_depth=self.occlusion_depth,
+                occlusion_weight=self.occlusion_weight,
             )
         else:
             for key, path in (("checkpoint", self.checkpoint), ("evaluator", self.evaluator)):
@@ -105,6 +113,7 @@ class LearnedSampler:
                 collision_check=self.collision_check,
                 refine=self.refine if self.evaluator else 0,
                 occlusion_depth=self.occlusion_depth,
+                occlusion_weight=self.occlusion_weight,
             )
             self.refine = self._sampler.refine
         expected = {"vcgs": "vcgs", "graspnet": "graspnet", "graspnet_tai": "tai"}[self.name]
@@ -147,7 +156,8 @@ class LearnedSampler:
     ) -> SampleResult:
         """``num`` grasps in the cloud's frame, scored by the evaluator (see :class:`Sampler`);
         ``plane``, ``obstacles`` (the scene) and ``viewpoint`` (the camera) go to
-        :meth:`cgs.GraspSampler.sample`."""
+        :meth:`cgs.GraspSampler.sample`. The scores are what it ranks by
+        (``Grasps.ranking_scores``: less the occlusion cost when the camera is given)."""
         g = self.load()._sampler.sample(
             points,
             target_mask,
@@ -157,7 +167,7 @@ class LearnedSampler:
             obstacles=obstacles,
             viewpoint=viewpoint,
         )
-        return SampleResult(g.poses, g.scores, g.collides)
+        return SampleResult(g.poses, g.ranking_scores, g.collides)
 
 
 def prepare_sampler(sampler: Any) -> Any:

@@ -53,6 +53,12 @@ SHIPPED_REFINE = 5
 the default benchmark set they lift vcgs's top-10 success at budget 100 from 53 to 81 %
 (``experiments/table2/``)."""
 
+SHIPPED_OCCLUSION = {"depth": 0.05, "weight": 8.0}
+"""The shipped samplers' occlusion cost, used when :meth:`GraspSampler.sample` is given the
+camera (``viewpoint``): the unseen space up to ``depth`` metres behind the observed surface is
+taken as occupied, and a grasp's share of its gripper's volume there costs ``weight`` times
+that share. Picked on the tuning set (``experiments/grasp_quality/``)."""
+
 SAMPLERS = ("vcgs", "graspnet", "graspnet_tai", "antipodal")
 """Names :meth:`GraspSampler.from_pretrained` accepts."""
 
@@ -90,9 +96,11 @@ class Grasps:
             without a plane).
         points_in_gripper: (n,) int64, observed points inside the open gripper's boxes.
         refined: refinement steps applied (0: the sampler's own grasps).
-        collides_occluded: (n,) bool, the open gripper reaches into the unseen space just
-            behind the observed surface (all False unless a ``viewpoint`` was given and the
-            sampler's ``occlusion_depth`` is above 0).
+        occluded_share: (n,) float64, the share of the open gripper's volume in the unseen
+            space just behind the observed surface (all 0 unless a ``viewpoint`` was given and
+            the sampler's ``occlusion_depth`` is above 0).
+        occlusion_weight: the ranking's cost per unit of ``occluded_share``
+            (:attr:`ranking_scores`).
     """
 
     poses: np.ndarray
@@ -103,12 +111,13 @@ class Grasps:
     collides_plane: np.ndarray | None = None
     points_in_gripper: np.ndarray | None = None
     refined: int = 0
-    collides_occluded: np.ndarray | None = None
+    occluded_share: np.ndarray | None = None
+    occlusion_weight: float = 0.0
 
     def __post_init__(self) -> None:
         n = len(self.poses)
-        if self.collides_occluded is None:
-            self.collides_occluded = np.zeros(n, bool)
+        if self.occluded_share is None:
+            self.occluded_share = np.zeros(n)
         if self.collides_points is None:
             self.collides_points = np.zeros(n, bool)
         if self.collides_plane is None:
@@ -124,7 +133,7 @@ class Grasps:
             ("collides_points", (n,)),
             ("collides_plane", (n,)),
             ("points_in_gripper", (n,)),
-            ("collides_occluded", (n,)),
+            ("occluded_share", (n,)),
         ):
             if getattr(self, name).shape != shape:
                 raise ValueError(f"{name}: expected shape {shape}, got {getattr(self, name).shape}")
@@ -134,15 +143,20 @@ class Grasps:
 
     @property
     def collides(self) -> np.ndarray:
-        """(n,) bool, colliding with the observed points, the support plane or the unseen
-        space just behind the observed surface."""
+        """(n,) bool, colliding with the observed points or the support plane."""
         assert self.collides_points is not None and self.collides_plane is not None
-        assert self.collides_occluded is not None
-        return self.collides_points | self.collides_plane | self.collides_occluded
+        return self.collides_points | self.collides_plane
+
+    @property
+    def ranking_scores(self) -> np.ndarray:
+        """(n,) what the grasps are ranked by within the free and the colliding ones: the score
+        less ``occlusion_weight`` times ``occluded_share``."""
+        assert self.occluded_share is not None
+        return self.scores - self.occlusion_weight * self.occluded_share
 
     def _take(self, idx: np.ndarray) -> Grasps:
         assert self.collides_points is not None and self.collides_plane is not None
-        assert self.points_in_gripper is not None and self.collides_occluded is not None
+        assert self.points_in_gripper is not None and self.occluded_share is not None
         return Grasps(
             self.poses[idx],
             self.scores[idx],
@@ -152,17 +166,18 @@ class Grasps:
             self.collides_plane[idx],
             self.points_in_gripper[idx],
             self.refined,
-            self.collides_occluded[idx],
+            self.occluded_share[idx],
+            self.occlusion_weight,
         )
 
     def order(self) -> np.ndarray:
-        """Indices best first: free grasps before colliding ones, by score within each
-        (:func:`cgs.sampling.scene.collision_aware_order`)."""
-        return collision_aware_order(self.scores, self.collides)
+        """Indices best first: free grasps before colliding ones, by :attr:`ranking_scores`
+        within each (:func:`cgs.sampling.scene.collision_aware_order`)."""
+        return collision_aware_order(self.ranking_scores, self.collides)
 
     def top(self, k: int) -> Grasps:
         """The ``k`` best grasps, best first: every free grasp before any colliding one, by
-        score within each (fewer when there are fewer)."""
+        :attr:`ranking_scores` within each (fewer when there are fewer)."""
         if isinstance(k, bool) or not isinstance(k, numbers.Integral) or k < 0:
             raise ValueError(f"k: expected an integer >= 0, got {k!r}")
         return self._take(self.order()[: int(k)])
@@ -186,8 +201,7 @@ class Grasps:
             return (
                 f"no free grasp on the target area: all {int(on.sum())} on-target grasps "
                 f"collide ({int((on & self.collides_points).sum())} enclose observed points, "
-                f"{int((on & self.collides_plane).sum())} reach below the plane, "
-                f"{int((on & self.collides_occluded).sum())} reach behind the seen surface)"
+                f"{int((on & self.collides_plane).sum())} reach below the plane)"
             )
         return None
 
@@ -250,11 +264,12 @@ class GraspSampler:
         refine_top: at most this many grasps are refined per call: the best-scored ones on the
             target area (grasps off it are left as sampled), so that refinement costs the same
             at any ``n``.
-        occlusion_depth: with a ``viewpoint`` given to :meth:`sample`, a grasp whose open
-            gripper reaches into the unseen space up to this many metres behind the observed
-            surface is flagged (``collides_occluded``) like one enclosing observed points
-            (:func:`cgs.sampling.scene.occluded_points`); 0 turns the check off.
-        occlusion_min_points: gripper volume points in that space that make a collision (>= 1).
+        occlusion_depth: with a ``viewpoint`` given to :meth:`sample`, the unseen space up to
+            this many metres behind the observed surface is taken as occupied: each grasp's
+            share of its open gripper's volume there (``Grasps.occluded_share``,
+            :func:`cgs.sampling.scene.occluded_points`) costs ``occlusion_weight`` times that
+            share in the ranking and in refinement; 0 turns the check off.
+        occlusion_weight: that cost per unit of share (>= 0).
     """
 
     def __init__(
@@ -268,7 +283,7 @@ class GraspSampler:
         refine: int = 0,
         refine_top: int = 100,
         occlusion_depth: float = 0.0,
-        occlusion_min_points: int = 1,
+        occlusion_weight: float = 0.0,
     ) -> None:
         from cgs.models import GraspCVAEModule, GraspEvaluatorModule
         from cgs.sampling.antipodal import AntipodalSampler
@@ -307,15 +322,7 @@ class GraspSampler:
             raise ValueError(f"refine_top: expected an integer >= 1, got {refine_top}")
         self.refine_top = int(refine_top)
         self.occlusion_depth = check_margin(occlusion_depth, "occlusion_depth")
-        if (
-            isinstance(occlusion_min_points, bool)
-            or not isinstance(occlusion_min_points, numbers.Integral)
-            or occlusion_min_points < 1
-        ):
-            raise ValueError(
-                f"occlusion_min_points: expected an integer >= 1, got {occlusion_min_points!r}"
-            )
-        self.occlusion_min_points = int(occlusion_min_points)
+        self.occlusion_weight = check_margin(occlusion_weight, "occlusion_weight")
         if isinstance(sampler, GraspCVAEModule):
             sampler.eval()
             self.mode = sampler.input_mode
@@ -345,7 +352,9 @@ class GraspSampler:
                 antipodal sampler keeps its own geometric score).
             options: ``d``, ``collision_check``, ``collision_margin``,
                 ``collision_min_points``, ``refine`` (default :data:`SHIPPED_REFINE` with the
-                evaluator), ``refine_top`` (see the class).
+                evaluator), ``refine_top``, ``occlusion_depth`` and ``occlusion_weight``
+                (defaults :data:`SHIPPED_OCCLUSION`; they act only when :meth:`sample` is
+                given the camera) (see the class).
         """
         from cgs.models import load_model
         from cgs.sampling.antipodal import AntipodalSampler
@@ -357,6 +366,8 @@ class GraspSampler:
         model = load_model(pretrained_path(name), expected=["vcgs", "graspnet", "tai"])
         ev = load_model(pretrained_path("evaluator"), expected=["evaluator"]) if evaluator else None
         options.setdefault("refine", SHIPPED_REFINE if ev is not None else 0)
+        options.setdefault("occlusion_depth", SHIPPED_OCCLUSION["depth"])
+        options.setdefault("occlusion_weight", SHIPPED_OCCLUSION["weight"])
         return cls(model, ev, **options)
 
     @classmethod
@@ -427,8 +438,9 @@ class GraspSampler:
                 (:func:`cgs.sampling.refine.refine_grasps`).
             viewpoint: (3,) the position of the camera that saw ``obstacles`` (or ``points``),
                 same frame: ``(0, 0, 0)`` for a cloud in the camera frame. With it, grasps
-                reaching into the unseen space just behind the observed surface are flagged
-                too (see ``occlusion_depth``). None: not known, no such check.
+                reaching into the unseen space just behind the observed surface rank lower
+                and refinement moves them out of it (``occlusion_depth``,
+                ``occlusion_weight``). None: not known, no such cost.
 
         Returns:
             :class:`Grasps` in the frame of ``points``, in sampling order, with on-target and
@@ -504,7 +516,7 @@ class GraspSampler:
                 seed=seed,
                 viewpoint=eye,
                 occlusion_depth=self.occlusion_depth,
-                min_occluded=self.occlusion_min_points,
+                occlusion_weight=self.occlusion_weight,
             )
             poses, scores = poses.copy(), np.asarray(scores, np.float64).copy()
             poses[sel], scores[sel] = out.poses, out.scores
@@ -521,7 +533,8 @@ class GraspSampler:
             flags.plane,
             flags.cloud_points,
             refined=steps,
-            collides_occluded=flags.occluded,
+            occluded_share=flags.occluded_share,
+            occlusion_weight=self.occlusion_weight,
         )
 
     def collisions(
@@ -544,7 +557,6 @@ class GraspSampler:
             self.collision_min_points,
             viewpoint,
             self.occlusion_depth,
-            self.occlusion_min_points,
         )
 
 

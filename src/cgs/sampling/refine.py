@@ -117,7 +117,7 @@ def refine_grasps(
     seed: int = 0,
     viewpoint: np.ndarray | None = None,
     occlusion_depth: float = 0.0,
-    min_occluded: int = 1,
+    occlusion_weight: float = 0.0,
 ) -> Refined:
     """Move grasps up the evaluator's score, centers held within ``d`` of the target area.
 
@@ -139,9 +139,11 @@ def refine_grasps(
         proposals: random moves tried per step for each colliding grasp (0: gradient only).
         backoff_m: largest back-off along the approach axis of a proposal, metres.
         seed: randomness of the proposals.
-        viewpoint, occlusion_depth, min_occluded: the camera that saw ``obstacles`` and how
-            the unseen space behind them counts in the penalty
+        viewpoint, occlusion_depth: the camera that saw ``obstacles`` and the thickness of
+            the unseen space behind them taken as occupied
             (:func:`~cgs.sampling.scene.gripper_collisions`).
+        occlusion_weight: subtracted from the probability times the share of the gripper's
+            volume in that space (with a viewpoint).
 
     Returns:
         The :class:`Refined` grasps (same order).
@@ -166,10 +168,11 @@ def refine_grasps(
     def penalised(g: np.ndarray, prob: np.ndarray) -> np.ndarray:
         if not check_collisions or not len(g):
             return prob
-        hit = gripper_collisions(
-            g, obs, plane, gripper, margin, min_points, viewpoint, occlusion_depth, min_occluded
-        ).any
-        return prob - collision_penalty * hit
+        flags = gripper_collisions(
+            g, obs, plane, gripper, margin, min_points, viewpoint, occlusion_depth
+        )
+        assert flags.occluded_share is not None
+        return prob - collision_penalty * flags.any - occlusion_weight * flags.occluded_share
 
     def project(g: np.ndarray) -> np.ndarray:
         """Translate each grasp so its center lies within ``d`` of the target area."""

@@ -164,29 +164,24 @@ class CollisionFlags:
             a plane).
         cloud: (G,) bool, observed points fall inside the open gripper's boxes.
         cloud_points: (G,) int64, how many observed points fall inside.
-        occluded: (G,) bool, the open gripper reaches into the space just behind the observed
-            surface, as seen from the viewpoint (all False without a viewpoint).
-        occluded_points: (G,) int64, how many of the gripper's volume points lie there.
+        occluded_share: (G,) float64, the share of the open gripper's volume points in the
+            unseen space just behind the observed surface, as seen from the viewpoint (all 0
+            without a viewpoint): a soft cost, not a collision (:func:`occluded_points`).
     """
 
     plane: np.ndarray
     cloud: np.ndarray
     cloud_points: np.ndarray
-    occluded: np.ndarray | None = None
-    occluded_points: np.ndarray | None = None
+    occluded_share: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        n = len(self.cloud)
-        if self.occluded is None:
-            object.__setattr__(self, "occluded", np.zeros(n, bool))
-        if self.occluded_points is None:
-            object.__setattr__(self, "occluded_points", np.zeros(n, np.int64))
+        if self.occluded_share is None:
+            object.__setattr__(self, "occluded_share", np.zeros(len(self.cloud)))
 
     @property
     def any(self) -> np.ndarray:
-        """(G,) bool, colliding with the plane, the points or the occluded space behind them."""
-        assert self.occluded is not None
-        return self.plane | self.cloud | self.occluded
+        """(G,) bool, colliding with the plane or the points."""
+        return self.plane | self.cloud
 
 
 def gripper_volume_points(
@@ -283,7 +278,6 @@ def gripper_collisions(
     min_points: int = 1,
     viewpoint: np.ndarray | None = None,
     occlusion_depth: float = 0.0,
-    min_occluded: int = 1,
 ) -> CollisionFlags:
     """Collision flags of each grasp's open gripper against a plane and observed points.
 
@@ -298,10 +292,9 @@ def gripper_collisions(
         min_points: observed points inside the boxes that make a collision (more than 1
             tolerates depth noise).
         viewpoint: (3,) where the camera that saw ``obstacles`` was, the cloud's frame; with
-            ``occlusion_depth > 0`` a grasp reaching into the unseen space just behind the
-            observed surface is flagged too (:func:`occluded_points`). None: no such check.
+            ``occlusion_depth > 0`` the share of each gripper's volume in the unseen space just
+            behind the observed surface is measured too (:func:`occluded_points`). None: not.
         occlusion_depth: thickness behind the observed surface taken as occupied, metres.
-        min_occluded: gripper volume points there that make a collision.
     Returns:
         The flags.
     """
@@ -348,12 +341,11 @@ def gripper_collisions(
                     & ((z >= lo[k, 2]) & (z <= hi[k, 2]))
                 )
             counts[s : s + step] = inside.sum(axis=1)
-    occluded = np.zeros(n, np.int64)
+    share = np.zeros(n)
     if viewpoint is not None and occlusion_depth > 0 and len(obs) and n:
         occluded = occluded_points(g, obs, viewpoint, spec, occlusion_depth)
-    return CollisionFlags(
-        on_plane, counts >= min_points, counts, occluded >= min_occluded, occluded
-    )
+        share = occluded / len(gripper_volume_points(spec))
+    return CollisionFlags(on_plane, counts >= min_points, counts, share)
 
 
 def check_margin(margin: object, name: str = "collision_margin") -> float:

@@ -156,6 +156,10 @@ class SampleConfig:
         cloud_collisions: flag grasps whose open gripper boxes enclose observed points.
         collision_margin: clearance of the gripper boxes, metres.
         collision_min_points: observed points inside the boxes that make a collision.
+        viewpoint: [x, y, z] of the camera in a cloud input's frame (null: not known). A
+            learned sampler ranks grasps reaching into the unseen space behind what the camera
+            saw lower (``sampler.occlusion_depth``, ``sampler.occlusion_weight``); a depth
+            input's camera is always its origin.
         top_k: kept grasps wanted (sampling goes on in rounds until this many are kept, see
             ``max_rounds``); the best ``top_k`` kept ones are drawn in the pictures.
         up: the scene's up direction in the input frame for the PNG; null: the plane's normal
@@ -185,6 +189,7 @@ class SampleConfig:
     cloud_collisions: bool = True
     collision_margin: float = 0.0
     collision_min_points: int = 1
+    viewpoint: list[float] | None = None
     top_k: int = 10
     up: list[float] | None = None
     png: bool = True
@@ -207,6 +212,10 @@ class SampleConfig:
             raise ValueError(f"seed: expected an integer >= 0, got {self.seed!r}")
         if self.top_k < 0:
             raise ValueError(f"top_k: expected >= 0, got {self.top_k}")
+        if self.viewpoint is not None and (
+            len(self.viewpoint) != 3 or not all(math.isfinite(float(v)) for v in self.viewpoint)
+        ):
+            raise ValueError(f"viewpoint: expected [x, y, z] in metres, got {self.viewpoint}")
         for k in ("on_target_d", "collision_margin"):
             if getattr(self, k) < 0:
                 raise ValueError(f"{k}: expected >= 0 m, got {getattr(self, k)}")

@@ -58,6 +58,14 @@ class Sampled:
         }
 
 
+def viewpoint(cfg: SampleConfig, prep: Prepared) -> np.ndarray | None:
+    """The camera in the input frame: a depth input's origin, else ``cfg.viewpoint`` (None
+    when not known)."""
+    if prep.scene.kind == "depth":
+        return np.zeros(3)
+    return None if cfg.viewpoint is None else np.asarray(cfg.viewpoint, np.float64)
+
+
 def flag_grasps(cfg: SampleConfig, prep: Prepared, poses: np.ndarray, scores: np.ndarray) -> Grasps:
     """On-target and collision flags of each grasp (sampling order)."""
     gripper = get_gripper(cfg.gripper)
@@ -112,7 +120,9 @@ def sample_rounds(cfg: SampleConfig, prep: Prepared, sampler: Any) -> Sampled:
     scene: dict[str, Any] = {}
     if isinstance(sampler, LearnedSampler):
         obstacles = prep.obstacles if cfg.cloud_collisions else np.zeros((0, 3))
-        scene = {"plane": prep.plane, "obstacles": obstacles}
+        # The camera too: grasps reaching into the unseen space behind what it saw rank lower
+        # (the sampler's occlusion cost: its scores come back with it subtracted).
+        scene = {"plane": prep.plane, "obstacles": obstacles, "viewpoint": viewpoint(cfg, prep)}
     for r in range(cfg.max_rounds):
         res = as_result(
             sampler.sample(
