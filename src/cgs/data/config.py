@@ -564,7 +564,7 @@ def to_generate_config(cfg: Any) -> GenerateConfig:
     d["objects"] = objects_config_from(d["objects"])
     unknown = set(d) - set(GenerateConfig.__dataclass_fields__)
     if unknown:
-        raise ValueError(f"generate config: unknown keys {sorted(unknown)}")
+        raise ValueError(f"generate config: unknown keys {sorted(map(str, unknown))}")
     return GenerateConfig(**{str(k): v for k, v in d.items()})
 
 
