@@ -397,3 +397,43 @@ def test_the_job_key_holds_the_weights(
     assert a.weights()["cvae"] != b.weights()["cvae"]
     assert job_key(cfg, store, 100, 0, a) == job_key(cfg, store, 100, 0, a)
     assert job_key(cfg, store, 100, 0, a) != job_key(cfg, store, 100, 0, b)
+
+
+def test_the_benchmark_gives_learned_samplers_the_camera(
+    tiny_store: Path, untrained_checkpoints: dict, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Clouds are in the camera frame, so the camera (the origin) reaches samplers that take a
+    ``viewpoint``; a learned sampler's scores are what it ranks by (the evaluator's probability
+    less the occlusion cost), and without occlusion_depth they are the probability alone."""
+    from cgs.data import CongStore
+    from cgs.evaluation import protocol
+    from cgs.evaluation.samplers import LearnedSampler
+    from cgs.evaluation.targets import load_target
+    from cgs.sampling.antipodal import AntipodalSampler
+
+    store = CongStore(tiny_store)
+    t = load_target(store, 0, "constrained", 0.02)
+    ckpt, ev = untrained_checkpoints["vcgs"], untrained_checkpoints["evaluator"]
+    aware = LearnedSampler(
+        "vcgs", str(ckpt), str(ev), refine=0, occlusion_depth=0.05, occlusion_weight=8.0
+    ).load()
+    seen: list = []
+    real = aware._sampler.sample
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs.get("viewpoint"))
+        g = real(*args, **kwargs)
+        seen.append(g)
+        return g
+
+    monkeypatch.setattr(aware._sampler, "sample", spy)
+    res, _ = protocol._sample(aware, t, 50, 0)
+    np.testing.assert_array_equal(seen[0], np.zeros(3))
+    g = seen[1]
+    np.testing.assert_allclose(res.scores, g.scores - 8.0 * g.occluded_share)
+    assert not protocol._takes(AntipodalSampler(), "viewpoint")
+    blind = LearnedSampler("vcgs", str(ckpt), str(ev), refine=0).load()
+    res0, _ = protocol._sample(blind, t, 50, 0)
+    np.testing.assert_allclose(res0.scores, g.scores)  # same grasps, the probability alone
+    with pytest.raises(ValueError, match=r"sampler\.occlusion_weight"):
+        LearnedSampler("vcgs", occlusion_weight=-1.0)

@@ -208,3 +208,14 @@ def test_a_viewpoint_ranks_grasps_reaching_behind_the_seen_surface_lower(
     np.testing.assert_allclose(top.occluded_share, known.occluded_share[order[:5]])
     off = cgs.GraspSampler(sampler.sampler, sampler.evaluator, occlusion_depth=0.0)
     assert not off.sample(seen, mask, n=50, seed=1, viewpoint=[0, 0, 0]).occluded_share.any()
+    # occlusion_in_refinement=False: refinement climbs the score alone (the same poses as with
+    # no camera), the cost acting in the ranking only.
+    kw = {"occlusion_depth": 0.05, "occlusion_weight": 4.0, "refine": 2}
+    ranked = cgs.GraspSampler(
+        sampler.sampler, sampler.evaluator, occlusion_in_refinement=False, **kw
+    ).sample(seen, mask, n=30, seed=2, viewpoint=[0, 0, 0])
+    plain = cgs.GraspSampler(sampler.sampler, sampler.evaluator, **kw).sample(
+        seen, mask, n=30, seed=2
+    )
+    np.testing.assert_allclose(ranked.poses, plain.poses)
+    np.testing.assert_allclose(ranked.ranking_scores, ranked.scores - 4.0 * ranked.occluded_share)

@@ -44,6 +44,8 @@ class LearnedSampler:
             frame); 0 turns the occlusion cost off (``GraspSampler(occlusion_depth=...)``).
         occlusion_weight: the cost of a grasp's share of its gripper's volume in that space,
             subtracted from its score (``GraspSampler(occlusion_weight=...)``).
+        occlusion_in_refinement: refinement climbs the score less that cost too (True), or
+            the score alone (False: the cost acts in the ranking only).
 
     Nothing is read until :meth:`load` (or the first :meth:`sample`).
     """
@@ -57,6 +59,7 @@ class LearnedSampler:
         refine: int = 5,
         occlusion_depth: float = 0.0,
         occlusion_weight: float = 0.0,
+        occlusion_in_refinement: bool = True,
     ) -> None:
         from cgs.sampling.scene import check_margin
 
@@ -71,6 +74,7 @@ class LearnedSampler:
         self.refine = int(refine)
         self.occlusion_depth = check_margin(occlusion_depth, "sampler.occlusion_depth")
         self.occlusion_weight = check_margin(occlusion_weight, "sampler.occlusion_weight")
+        self.occlusion_in_refinement = bool(occlusion_in_refinement)
         self.uses_target = name != "graspnet"
         self._sampler: Any = None
 
@@ -102,6 +106,7 @@ class LearnedSampler:
                 refine=self.refine,
                 occlusion_depth=self.occlusion_depth,
                 occlusion_weight=self.occlusion_weight,
+                occlusion_in_refinement=self.occlusion_in_refinement,
             )
         else:
             for key, path in (("checkpoint", self.checkpoint), ("evaluator", self.evaluator)):
@@ -114,6 +119,7 @@ class LearnedSampler:
                 refine=self.refine if self.evaluator else 0,
                 occlusion_depth=self.occlusion_depth,
                 occlusion_weight=self.occlusion_weight,
+                occlusion_in_refinement=self.occlusion_in_refinement,
             )
             self.refine = self._sampler.refine
         expected = {"vcgs": "vcgs", "graspnet": "graspnet", "graspnet_tai": "tai"}[self.name]

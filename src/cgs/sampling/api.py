@@ -270,6 +270,8 @@ class GraspSampler:
             :func:`cgs.sampling.scene.occluded_points`) costs ``occlusion_weight`` times that
             share in the ranking and in refinement; 0 turns the check off.
         occlusion_weight: that cost per unit of share (>= 0).
+        occlusion_in_refinement: refinement climbs the score less that cost too (True), or
+            the score alone, the cost acting in the ranking only (False).
     """
 
     def __init__(
@@ -284,6 +286,7 @@ class GraspSampler:
         refine_top: int = 100,
         occlusion_depth: float = 0.0,
         occlusion_weight: float = 0.0,
+        occlusion_in_refinement: bool = True,
     ) -> None:
         from cgs.models import GraspCVAEModule, GraspEvaluatorModule
         from cgs.sampling.antipodal import AntipodalSampler
@@ -323,6 +326,7 @@ class GraspSampler:
         self.refine_top = int(refine_top)
         self.occlusion_depth = check_margin(occlusion_depth, "occlusion_depth")
         self.occlusion_weight = check_margin(occlusion_weight, "occlusion_weight")
+        self.occlusion_in_refinement = bool(occlusion_in_refinement)
         if isinstance(sampler, GraspCVAEModule):
             sampler.eval()
             self.mode = sampler.input_mode
@@ -514,7 +518,7 @@ class GraspSampler:
                 margin=self.collision_margin,
                 min_points=self.collision_min_points,
                 seed=seed,
-                viewpoint=eye,
+                viewpoint=eye if self.occlusion_in_refinement else None,
                 occlusion_depth=self.occlusion_depth,
                 occlusion_weight=self.occlusion_weight,
             )

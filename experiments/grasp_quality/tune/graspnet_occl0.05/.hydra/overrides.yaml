@@ -1,0 +1,7 @@
+- benchmark_set=tune
+- sampler=graspnet
+- sampler.occlusion_depth=0.05
+- mode=constrained
+- budget=100
+- benchmark.num_areas=200
+- progress=False

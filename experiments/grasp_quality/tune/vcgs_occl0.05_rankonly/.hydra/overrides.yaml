@@ -1,0 +1,7 @@
+- benchmark_set=tune
+- sampler=vcgs
+- sampler.occlusion_in_refinement=False
+- mode=constrained
+- budget=100
+- benchmark.num_areas=200
+- progress=False
