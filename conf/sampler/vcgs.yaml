@@ -18,3 +18,5 @@ refine: 5
 # occlusion_depth=0 turns it off.
 occlusion_depth: 0.05
 occlusion_weight: 8.0
+# Refinement climbs the score less the occlusion cost too (true), or the score alone (false).
+occlusion_in_refinement: true
