@@ -23,8 +23,10 @@ out: null
 force: false
 progress: true
 
-# The default benchmark set (conf/benchmark_set/default.yaml): 14 held-out built-in objects,
-# generated on first use (resumable) and cached; benchmark_set=demo is make demo's 5 objects.
+# The default benchmark set (conf/benchmark_set/default.yaml): 49 procedural objects of every
+# family, 7 families never trained on, free and tabletop views; generated on first use
+# (resumable) and cached. benchmark_set=builtin14 is the previous default, benchmark_set=demo
+# make demo's 5 objects, benchmark_set=tune the tuning set settings are picked on.
 
 hydra:
   run:

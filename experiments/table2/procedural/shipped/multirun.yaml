@@ -116,13 +116,13 @@ hydra:
     - progress=false
     - sampler=vcgs,graspnet
     - mode=constrained
-    - budget=1000
+    - budget=100
     - benchmark.num_areas=500
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=1000,mode=constrained,progress=false,sampler=vcgs,graspnet
+    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=100,mode=constrained,progress=false,sampler=vcgs,graspnet
     id: ???
     num: ???
     config_name: benchmark
@@ -254,6 +254,8 @@ sampler:
   evaluator: null
   collision_check: true
   refine: 5
+  occlusion_depth: 0.05
+  occlusion_weight: 8.0
 sim:
   name: paper
   timestep: 0.002
@@ -330,7 +332,7 @@ sim:
   pose_noise_rad: 0.0
 store: null
 mode: constrained
-budget: 1000
+budget: 100
 seed: 0
 out: null
 force: false
