@@ -29,6 +29,7 @@ from scipy.spatial import cKDTree
 from cgs.geometry import center_points, check_cloud
 from cgs.sampling.scene import (
     Plane,
+    SeenSurface,
     as_plane,
     check_margin,
     collision_aware_order,
@@ -465,7 +466,9 @@ class GraspSampler:
         steps = self.refine if refine is None else _check_refine(refine, self.evaluator is not None)
         support = as_plane(plane)
         obs = pts if obstacles is None else _check_obstacles(obstacles)
-        eye = _check_viewpoint(viewpoint)
+        eye: Any = _check_viewpoint(viewpoint)
+        if eye is not None and self.occlusion_depth > 0 and self.collision_check:
+            eye = SeenSurface(obs, eye)  # built once: refinement asks about it every step
         rng = np.random.default_rng(seed)
         centroid = pts.mean(axis=0)
         local = pts - centroid  # the network frame: the input frame translated to the centroid
@@ -546,7 +549,7 @@ class GraspSampler:
         poses: np.ndarray,
         obstacles: np.ndarray,
         plane: Plane | None,
-        viewpoint: np.ndarray | None = None,
+        viewpoint: np.ndarray | SeenSurface | None = None,
     ) -> Any:
         """The :class:`~cgs.sampling.scene.CollisionFlags` of ``poses`` with this sampler's
         gripper and settings (all False when ``collision_check`` is off)."""

@@ -115,7 +115,7 @@ def refine_grasps(
     proposals: int = 8,
     backoff_m: float = 0.03,
     seed: int = 0,
-    viewpoint: np.ndarray | None = None,
+    viewpoint: Any = None,
     occlusion_depth: float = 0.0,
     occlusion_weight: float = 0.0,
 ) -> Refined:

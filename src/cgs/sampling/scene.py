@@ -23,6 +23,7 @@ DENSE_BUDGET = 1_000_000
 __all__ = [
     "CollisionFlags",
     "Plane",
+    "SeenSurface",
     "as_plane",
     "check_margin",
     "collision_aware_order",
@@ -209,6 +210,64 @@ def gripper_volume_points(
     return np.concatenate(out)
 
 
+class SeenSurface:
+    """What a depth camera at ``viewpoint`` saw of ``observed``: each point's ray direction (a
+    KD-tree over unit vectors) and range. Built once per cloud, it answers
+    :meth:`occluded_points` for any number of grasp sets (refinement asks every step).
+
+    Args:
+        observed: (M, 3) the points the camera saw, the cloud's frame.
+        viewpoint: (3,) the camera's position, same frame (the origin of a camera-frame cloud).
+    """
+
+    def __init__(self, observed: np.ndarray, viewpoint: np.ndarray) -> None:
+        obs = np.asarray(observed, dtype=np.float64).reshape(-1, 3)
+        self.eye = np.asarray(viewpoint, dtype=np.float64).reshape(3)
+        ray = obs - self.eye
+        rng = np.linalg.norm(ray, axis=1)
+        keep = rng > 1e-9
+        self.range = rng[keep]
+        self.tree: cKDTree | None = None
+        self.radius = 0.0
+        if keep.sum() >= 2:
+            unit = ray[keep] / self.range[:, None]
+            self.tree = cKDTree(unit)
+            # The median angular spacing of the cloud, from at most 2000 of its points.
+            probe = unit[:: max(1, len(unit) // 2000)]
+            spacing, _ = self.tree.query(probe, k=2)
+            self.radius = max(2.0 * float(np.median(spacing[:, 1])), 1e-5)
+
+    def occluded_points(
+        self,
+        grasps: np.ndarray,
+        gripper: str | GripperSpec = "panda",
+        depth: float = 0.02,
+        tolerance: float = 0.003,
+    ) -> np.ndarray:
+        """(G,) int64: how many of each open gripper's volume points lie between ``tolerance``
+        and ``depth`` behind the observed surface (see :func:`occluded_points`)."""
+        g = np.asarray(grasps, dtype=np.float64)
+        counts = np.zeros(len(g), np.int64)
+        if self.tree is None or not len(g):
+            return counts
+        local = gripper_volume_points(gripper)
+        step = max(1, DENSE_BUDGET // len(local))
+        for s in range(0, len(g), step):
+            t = g[s : s + step]
+            q = np.einsum("gij,pj->gpi", t[:, :3, :3], local) + t[:, None, :3, 3] - self.eye
+            r = np.linalg.norm(q, axis=-1)
+            dist, idx = self.tree.query(
+                (q / np.maximum(r, 1e-12)[..., None]).reshape(-1, 3),
+                distance_upper_bound=self.radius,
+            )
+            hit = np.isfinite(dist)
+            behind = np.zeros(len(dist))
+            behind[hit] = r.reshape(-1)[hit] - self.range[idx[hit]]
+            occ = hit & (behind > tolerance) & (behind < depth)
+            counts[s : s + step] = occ.reshape(len(t), -1).sum(axis=1)
+        return counts
+
+
 def occluded_points(
     grasps: np.ndarray,
     observed: np.ndarray,
@@ -225,7 +284,8 @@ def occluded_points(
     ray of an observed point, between ``tolerance`` and ``depth`` behind it, is most likely
     inside the object (the unseen side a grasp collides with); a point farther behind is
     unknown and counted free. The ray of a gripper point is matched to the observed point of
-    nearest direction within twice the cloud's median angular spacing.
+    nearest direction within twice the cloud's median angular spacing. (Asking many times
+    about one cloud: build a :class:`SeenSurface` once.)
 
     Args:
         grasps: (G, 4, 4) poses, the cloud's frame.
@@ -238,35 +298,7 @@ def occluded_points(
     Returns:
         (G,) int64 counts.
     """
-    g = np.asarray(grasps, dtype=np.float64)
-    obs = np.asarray(observed, dtype=np.float64).reshape(-1, 3)
-    eye = np.asarray(viewpoint, dtype=np.float64).reshape(3)
-    counts = np.zeros(len(g), np.int64)
-    if len(obs) < 2 or not len(g):
-        return counts
-    ray = obs - eye
-    rng = np.linalg.norm(ray, axis=1)
-    keep = rng > 1e-9
-    ray, rng = ray[keep], rng[keep]
-    unit = ray / rng[:, None]
-    tree = cKDTree(unit)
-    spacing, _ = tree.query(unit, k=2)
-    radius = max(2.0 * float(np.median(spacing[:, 1])), 1e-5)
-    local = gripper_volume_points(gripper)
-    step = max(1, DENSE_BUDGET // len(local))
-    for s in range(0, len(g), step):
-        t = g[s : s + step]
-        q = np.einsum("gij,pj->gpi", t[:, :3, :3], local) + t[:, None, :3, 3] - eye
-        r = np.linalg.norm(q, axis=-1)
-        dist, idx = tree.query(
-            (q / np.maximum(r, 1e-12)[..., None]).reshape(-1, 3), distance_upper_bound=radius
-        )
-        hit = np.isfinite(dist)
-        behind = np.zeros(len(dist))
-        behind[hit] = r.reshape(-1)[hit] - rng[idx[hit]]
-        occ = hit & (behind > tolerance) & (behind < depth)
-        counts[s : s + step] = occ.reshape(len(t), -1).sum(axis=1)
-    return counts
+    return SeenSurface(observed, viewpoint).occluded_points(grasps, gripper, depth, tolerance)
 
 
 def gripper_collisions(
@@ -276,7 +308,7 @@ def gripper_collisions(
     gripper: str | GripperSpec = "panda",
     margin: float = 0.0,
     min_points: int = 1,
-    viewpoint: np.ndarray | None = None,
+    viewpoint: np.ndarray | SeenSurface | None = None,
     occlusion_depth: float = 0.0,
 ) -> CollisionFlags:
     """Collision flags of each grasp's open gripper against a plane and observed points.
@@ -293,7 +325,8 @@ def gripper_collisions(
             tolerates depth noise).
         viewpoint: (3,) where the camera that saw ``obstacles`` was, the cloud's frame; with
             ``occlusion_depth > 0`` the share of each gripper's volume in the unseen space just
-            behind the observed surface is measured too (:func:`occluded_points`). None: not.
+            behind the observed surface is measured too (:func:`occluded_points`); a
+            :class:`SeenSurface` of ``obstacles`` built once may stand for it. None: not.
         occlusion_depth: thickness behind the observed surface taken as occupied, metres.
     Returns:
         The flags.
@@ -343,7 +376,8 @@ def gripper_collisions(
             counts[s : s + step] = inside.sum(axis=1)
     share = np.zeros(n)
     if viewpoint is not None and occlusion_depth > 0 and len(obs) and n:
-        occluded = occluded_points(g, obs, viewpoint, spec, occlusion_depth)
+        seen = viewpoint if isinstance(viewpoint, SeenSurface) else SeenSurface(obs, viewpoint)
+        occluded = seen.occluded_points(g, spec, occlusion_depth)
         share = occluded / len(gripper_volume_points(spec))
     return CollisionFlags(on_plane, counts >= min_points, counts, share)
 
