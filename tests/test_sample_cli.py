@@ -417,3 +417,22 @@ def test_out_with_the_users_own_files_is_refused_before_sampling(tmp_path: Path)
     with pytest.raises(ValueError, match=r"already holds \['grasps\.png'\]"):
         run(cfg(other))
     assert (other / "grasps.png").read_bytes() == b"drawn by hand"
+
+
+def test_the_camera_is_a_depth_images_origin_or_the_given_viewpoint() -> None:
+    """A learned sampler gets the camera: a depth input's origin, a cloud's ``viewpoint``
+    (none by default); a viewpoint that is not 3 finite numbers is refused, naming it."""
+    from types import SimpleNamespace
+
+    from cgs.scene.flags import viewpoint
+
+    cloud = SampleConfig(input="x.ply", sampler="vcgs")
+    given = SampleConfig(input="x.ply", sampler="vcgs", viewpoint=[0.1, 0.0, -0.5])
+    depth_prep = SimpleNamespace(scene=SimpleNamespace(kind="depth"))
+    cloud_prep = SimpleNamespace(scene=SimpleNamespace(kind="cloud"))
+    np.testing.assert_array_equal(viewpoint(cloud, depth_prep), np.zeros(3))
+    assert viewpoint(cloud, cloud_prep) is None
+    np.testing.assert_array_equal(viewpoint(given, cloud_prep), [0.1, 0.0, -0.5])
+    for bad in ([0.0, 0.0], [0.0, float("nan"), 1.0]):
+        with pytest.raises(ValueError, match="viewpoint: expected"):
+            SampleConfig(input="x.ply", sampler="vcgs", viewpoint=bad)
