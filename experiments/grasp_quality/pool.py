@@ -29,19 +29,15 @@ import numpy as np
 
 
 def _store(name: str):
+    """The benchmark set ``name`` as ``python -m cgs.benchmark benchmark_set=NAME`` opens it."""
     from hydra import compose, initialize_config_module
-    from omegaconf import OmegaConf
 
-    from cgs.data import CongStore
+    from cgs.benchmark import open_store
     from cgs.schemas import register_all
-    from cgs.train import ensure_store
 
     register_all()
     with initialize_config_module("cgs.conf", version_base=None):
-        cfg = compose("benchmark", overrides=[f"benchmark_set={name}"])
-    node = OmegaConf.to_container(cfg.benchmark_set, resolve=True)
-    node["path"] = str(Path(node["path"]).expanduser())
-    return CongStore(ensure_store(node, command=f"pool.py --set {name}"))
+        return open_store(compose("benchmark", overrides=[f"benchmark_set={name}"]))
 
 
 def main(argv: list[str] | None = None) -> None:

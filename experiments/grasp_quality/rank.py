@@ -59,6 +59,29 @@ def top_success(
     return (float((o == Outcome.SUCCESS).mean()) if len(o) else 0.0), o
 
 
+def scored(
+    res: list[tuple[float, np.ndarray]],
+    base: np.ndarray,
+    free: np.ndarray,
+    rng: np.random.Generator,
+) -> dict:
+    """The fields every ranking's row has: top-10 success (per view kind), its gain over the
+    shipped ranking with a paired bootstrap interval, and the executed grasps' collisions."""
+    succ = np.array([r[0] for r in res])
+    o = np.concatenate([r[1] for r in res])
+    gain = succ - base
+    boot = [gain[rng.integers(0, len(gain), len(gain))].mean() for _ in range(2000)]
+    lo, hi = np.percentile(boot, [2.5, 97.5])
+    return {
+        "success": float(succ.mean()),
+        "gain": float(gain.mean()),
+        "gain_ci": [float(lo), float(hi)],
+        "free": float(succ[free].mean()),
+        "tabletop": float(succ[~free].mean()),
+        "initial_collision": float((o == Outcome.INITIAL_COLLISION).mean()),
+    }
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("pool", type=Path)
@@ -92,6 +115,7 @@ def main(argv: list[str] | None = None) -> None:
             "  depth  min  success   [95 % paired CI of the gain]  free/tabletop  coll%  "
             "flag: P(coll|flag) P(coll|free) flagged%"
         )
+        ic = np.concatenate([i["outcome"] for i in its]) == Outcome.INITIAL_COLLISION
         counts_by_depth = {}
         for depth in args.depths:
             counts_by_depth[depth] = [
@@ -101,24 +125,12 @@ def main(argv: list[str] | None = None) -> None:
             for m in args.min_points:
                 flags = [c >= m for c in counts_by_depth[depth]]
                 res = [top_success(i, f) for i, f in zip(its, flags, strict=True)]
-                succ = np.array([r[0] for r in res])
-                o = np.concatenate([r[1] for r in res])
-                gain = succ - base
-                boot = [gain[rng.integers(0, len(gain), len(gain))].mean() for _ in range(2000)]
-                lo, hi = np.percentile(boot, [2.5, 97.5])
                 allf = np.concatenate(flags)
-                allo = np.concatenate([i["outcome"] for i in its])
-                ic = allo == Outcome.INITIAL_COLLISION
                 row = {
                     "sampler": name,
                     "depth": depth,
                     "min_points": m,
-                    "success": float(succ.mean()),
-                    "gain": float(gain.mean()),
-                    "gain_ci": [float(lo), float(hi)],
-                    "free": float(succ[free].mean()),
-                    "tabletop": float(succ[~free].mean()),
-                    "initial_collision": float((o == Outcome.INITIAL_COLLISION).mean()),
+                    **scored(res, base, free, rng),
                     "p_coll_flagged": float(ic[allf].mean()) if allf.any() else float("nan"),
                     "p_coll_unflagged": float(ic[~allf].mean()),
                     "flagged": float(allf.mean()),
@@ -126,7 +138,7 @@ def main(argv: list[str] | None = None) -> None:
                 report["rows"].append(row)
                 print(
                     f"  {depth:5.3f} {m:4d}  {100 * row['success']:5.1f} %  "
-                    f"{100 * row['gain']:+5.1f} [{100 * lo:+5.1f}, {100 * hi:+5.1f}]   "
+                    f"{100 * row['gain']:+5.1f} [{100 * row['gain_ci'][0]:+5.1f}, {100 * row['gain_ci'][1]:+5.1f}]   "
                     f"{100 * row['free']:5.1f}/{100 * row['tabletop']:5.1f}   "
                     f"{100 * row['initial_collision']:5.1f}   {row['p_coll_flagged']:.2f}  "
                     f"{row['p_coll_unflagged']:.2f}  {100 * row['flagged']:5.1f}"
@@ -140,26 +152,11 @@ def main(argv: list[str] | None = None) -> None:
                     top_success(i, None, w * c / n_local)
                     for i, c in zip(its, counts_by_depth[depth], strict=True)
                 ]
-                succ = np.array([r[0] for r in res])
-                o = np.concatenate([r[1] for r in res])
-                gain = succ - base
-                boot = [gain[rng.integers(0, len(gain), len(gain))].mean() for _ in range(2000)]
-                lo, hi = np.percentile(boot, [2.5, 97.5])
-                row = {
-                    "sampler": name,
-                    "depth": depth,
-                    "weight": w,
-                    "success": float(succ.mean()),
-                    "gain": float(gain.mean()),
-                    "gain_ci": [float(lo), float(hi)],
-                    "free": float(succ[free].mean()),
-                    "tabletop": float(succ[~free].mean()),
-                    "initial_collision": float((o == Outcome.INITIAL_COLLISION).mean()),
-                }
+                row = {"sampler": name, "depth": depth, "weight": w, **scored(res, base, free, rng)}
                 report["rows"].append(row)
                 print(
                     f"  {depth:5.3f} {w:6.2f}  {100 * row['success']:5.1f} %  "
-                    f"{100 * row['gain']:+5.1f} [{100 * lo:+5.1f}, {100 * hi:+5.1f}]   "
+                    f"{100 * row['gain']:+5.1f} [{100 * row['gain_ci'][0]:+5.1f}, {100 * row['gain_ci'][1]:+5.1f}]   "
                     f"{100 * row['free']:5.1f}/{100 * row['tabletop']:5.1f}   "
                     f"{100 * row['initial_collision']:5.1f}"
                 )

@@ -73,7 +73,9 @@ class LearnedSampler:
         self.collision_check = bool(collision_check)
         self.refine = int(refine)
         self.occlusion_depth = check_margin(occlusion_depth, "sampler.occlusion_depth")
-        self.occlusion_weight = check_margin(occlusion_weight, "sampler.occlusion_weight")
+        self.occlusion_weight = check_margin(
+            occlusion_weight, "sampler.occlusion_weight", "a weight >= 0"
+        )
         self.occlusion_in_refinement = bool(occlusion_in_refinement)
         self.uses_target = name != "graspnet"
         self._sampler: Any = None

@@ -326,7 +326,7 @@ class GraspSampler:
             raise ValueError(f"refine_top: expected an integer >= 1, got {refine_top}")
         self.refine_top = int(refine_top)
         self.occlusion_depth = check_margin(occlusion_depth, "occlusion_depth")
-        self.occlusion_weight = check_margin(occlusion_weight, "occlusion_weight")
+        self.occlusion_weight = check_margin(occlusion_weight, "occlusion_weight", "a weight >= 0")
         self.occlusion_in_refinement = bool(occlusion_in_refinement)
         if isinstance(sampler, GraspCVAEModule):
             sampler.eval()

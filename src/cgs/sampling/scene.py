@@ -382,13 +382,16 @@ def gripper_collisions(
     return CollisionFlags(on_plane, counts >= min_points, counts, share)
 
 
-def check_margin(margin: object, name: str = "collision_margin") -> float:
-    """A clearance in metres: a finite number >= 0, else a ``ValueError`` naming ``name``."""
+def check_margin(
+    margin: object, name: str = "collision_margin", what: str = "a clearance >= 0 in metres"
+) -> float:
+    """A finite number >= 0 (by default a clearance in metres), else a ``ValueError`` naming
+    ``name`` and saying ``what`` was expected."""
     if isinstance(margin, bool) or not isinstance(margin, int | float | np.floating | np.integer):
-        raise ValueError(f"{name}: expected a clearance >= 0 in metres, got {margin!r}")
+        raise ValueError(f"{name}: expected {what}, got {margin!r}")
     m = float(margin)
     if not np.isfinite(m) or m < 0:
-        raise ValueError(f"{name}: expected a clearance >= 0 in metres, got {m}")
+        raise ValueError(f"{name}: expected {what}, got {m}")
     return m
 
 
