@@ -19,7 +19,7 @@ export MUJOCO_GL ?= egl
 export WANDB_MODE ?= offline
 
 .DEFAULT_GOAL := help
-.PHONY: help setup test test-full lint format demo bench-sim bench-latency pretrained table2 table3 clean
+.PHONY: help setup test test-full lint format demo bench-sim bench-latency pretrained reranker table2 table3 clean
 
 help: ## Show this list of targets
 	@grep -hE '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  \033[36m%-11s\033[0m %s\n", $$1, $$2}'
@@ -62,6 +62,15 @@ bench-latency: setup ## Sampling + scoring time of 100-10000 grasps, paper vs on
 pretrained: setup ## Rebuild the shipped models from nothing, data included (about 1-2 h on 2 cores)
 	$(PY) experiments/training/pretrained.py
 	$(PY) experiments/training/heldout.py
+
+reranker: setup ## Refit the shipped re-ranker on the tuning pools (shake-tests every kept grasp: about 1 h on 2 cores; resumable)
+	$(PY) experiments/grasp_quality/pool.py experiments/grasp_quality/pool_tune --set tune --areas 160
+	$(PY) experiments/grasp_quality/pool.py experiments/grasp_quality/pool_tune_cam --set tune --areas 240 --viewpoint
+	$(PY) experiments/grasp_quality/reranker.py experiments/grasp_quality/pool_tune \
+		experiments/grasp_quality/pool_tune_cam --out src/cgs/pretrained/reranker.json \
+		--card src/cgs/pretrained/reranker.md --json experiments/grasp_quality/reranker.json \
+		> experiments/grasp_quality/reranker.txt
+	cat experiments/grasp_quality/reranker.txt
 
 table2: setup ## Table II on the default held-out set: SAMPLERS x MODES x BUDGETS, table.md/csv/png
 	$(PY) -m cgs.benchmark -m sampler=$(SAMPLERS) mode=$(MODES) budget=$(BUDGETS) \

@@ -221,7 +221,8 @@ def test_checkpoint_sampler_runs_the_table(
         f"sampler.evaluator={untrained_checkpoints['evaluator']}",
     )
     assert m["n_targets"] == 4 and 0 <= m["kept_ratio"]["value"] <= 1
-    assert m["model"] == "vcgs+refine5"  # as shipped: collision-aware ranking, 5 refinement steps
+    # as shipped: collision-aware ranking, 5 refinement steps, the re-ranker
+    assert m["model"] == "vcgs+refine5+rerank"
     rows = list(csv.DictReader((tmp_path / "o" / "per_target.csv").open()))
     # The top-k are free whenever enough kept grasps are.
     for r in rows:

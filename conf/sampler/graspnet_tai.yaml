@@ -20,3 +20,8 @@ occlusion_depth: 0.05
 occlusion_weight: 8.0
 # Refinement climbs the score less the occlusion cost too (true), or the score alone (false).
 occlusion_in_refinement: true
+# The best 20 grasps on the target area re-ordered by the shipped re-ranker: the evaluator's
+# score and the grasp's geometry against the cloud, fitted on the samplers' own shake-tested
+# grasps of benchmark_set=tune (cgs.sampling.rerank, experiments/grasp_quality/); false: the
+# ranking before it. Fitted on the shipped evaluator's scores: refit it for your own.
+rerank: true

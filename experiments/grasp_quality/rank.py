@@ -26,7 +26,8 @@ TOP_K = 10
 
 
 def load(pool: Path) -> list[dict]:
-    """One dict per (target, sampler): its kept grasps' columns and the target's cloud."""
+    """One dict per (target, sampler): its kept grasps' columns, the target's cloud and its
+    object's row."""
     out = []
     for f in sorted((pool / "shards").glob("object_*.npz")):
         z = dict(np.load(f))
@@ -35,6 +36,7 @@ def load(pool: Path) -> list[dict]:
                 sel = (z["target"] == ti) & (z["sampler"] == s)
                 out.append(
                     {
+                        "object": int(f.stem.split("_")[-1]),
                         "target": int(ti),
                         "sampler": int(s),
                         "free_view": bool(np.isnan(z["t_plane"][j]).all()),

@@ -220,7 +220,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 
 def _model_name(cfg: DictConfig, sampler: Any) -> str:
     """The sampler's name, with its ranking when it is not the shipped one: ``vcgs-paper``
-    (``sampler.collision_check=false``: the evaluator's score alone), ``vcgs+refine5``."""
+    (``sampler.collision_check=false``: the evaluator's score alone), ``vcgs+refine5``,
+    ``vcgs+refine5+rerank`` (the re-ranker on)."""
     name = str(getattr(sampler, "name", type(sampler).__name__))
     if HydraConfig.initialized():
         choice = HydraConfig.get().runtime.choices.get("sampler")
@@ -230,6 +231,8 @@ def _model_name(cfg: DictConfig, sampler: Any) -> str:
         name += "-paper"
     if getattr(sampler, "refine", 0):
         name += f"+refine{int(sampler.refine)}"
+    if getattr(sampler, "rerank", False) and getattr(sampler, "collision_check", True):
+        name += "+rerank"
     return name
 
 

@@ -46,6 +46,10 @@ class LearnedSampler:
             subtracted from its score (``GraspSampler(occlusion_weight=...)``).
         occlusion_in_refinement: refinement climbs the score less that cost too (True), or
             the score alone (False: the cost acts in the ranking only).
+        rerank: the shipped re-ranker re-orders the best grasps on the target area
+            (:mod:`cgs.sampling.rerank`; it was fitted on the shipped evaluator's scores, so
+            refit it for an evaluator of your own); False: the ranking before it. It needs an
+            evaluator and ``collision_check``.
 
     Nothing is read until :meth:`load` (or the first :meth:`sample`).
     """
@@ -60,6 +64,7 @@ class LearnedSampler:
         occlusion_depth: float = 0.0,
         occlusion_weight: float = 0.0,
         occlusion_in_refinement: bool = True,
+        rerank: bool = False,
     ) -> None:
         from cgs.sampling.scene import check_margin
 
@@ -77,6 +82,7 @@ class LearnedSampler:
             occlusion_weight, "sampler.occlusion_weight", "a weight >= 0"
         )
         self.occlusion_in_refinement = bool(occlusion_in_refinement)
+        self.rerank = bool(rerank)
         self.uses_target = name != "graspnet"
         self._sampler: Any = None
 
@@ -90,7 +96,7 @@ class LearnedSampler:
         """
         if self._sampler is not None:
             return self
-        from cgs.sampling.api import GraspSampler, pretrained_path
+        from cgs.sampling.api import RERANKER_FILE, GraspSampler, pretrained_file, pretrained_path
 
         if self.checkpoint is None:
             for what in (self.name, "evaluator"):
@@ -109,6 +115,7 @@ class LearnedSampler:
                 occlusion_depth=self.occlusion_depth,
                 occlusion_weight=self.occlusion_weight,
                 occlusion_in_refinement=self.occlusion_in_refinement,
+                reranker=self._reranker(pretrained_file, RERANKER_FILE),
             )
         else:
             for key, path in (("checkpoint", self.checkpoint), ("evaluator", self.evaluator)):
@@ -122,8 +129,10 @@ class LearnedSampler:
                 occlusion_depth=self.occlusion_depth,
                 occlusion_weight=self.occlusion_weight,
                 occlusion_in_refinement=self.occlusion_in_refinement,
+                reranker=self._reranker(pretrained_file, RERANKER_FILE) if self.evaluator else None,
             )
             self.refine = self._sampler.refine
+            self.rerank = self._sampler.reranker is not None
         expected = {"vcgs": "vcgs", "graspnet": "graspnet", "graspnet_tai": "tai"}[self.name]
         if self._sampler.mode != expected:
             raise ValueError(
@@ -131,6 +140,10 @@ class LearnedSampler:
                 f"got a {self._sampler.mode} one ({self.checkpoint})"
             )
         return self
+
+    def _reranker(self, pretrained_file: Any, filename: str) -> Any:
+        """The shipped re-ranker's path when this sampler re-ranks, else None."""
+        return pretrained_file(filename) if self.rerank and self.collision_check else None
 
     def weights(self) -> dict[str, str]:
         """sha256 of each weights file this sampler reads (a benchmark job's key holds them, so
@@ -145,6 +158,10 @@ class LearnedSampler:
             else {"cvae": Path(self.checkpoint).expanduser()}
             | ({"evaluator": Path(self.evaluator).expanduser()} if self.evaluator else {})
         )
+        if self.rerank and self.collision_check:
+            from cgs.sampling.api import RERANKER_FILE, pretrained_file
+
+            files["reranker"] = pretrained_file(RERANKER_FILE)
         return {k: hashlib.sha256(Path(f).read_bytes()).hexdigest()[:16] for k, f in files.items()}
 
     @property

@@ -60,8 +60,26 @@ camera (``viewpoint``): the unseen space up to ``depth`` metres behind the obser
 taken as occupied, and a grasp's share of its gripper's volume there costs ``weight`` times
 that share. Picked on the tuning set (``experiments/grasp_quality/``)."""
 
+SHIPPED_RERANK_TOP = 20
+"""Grasps the shipped re-ranker re-orders: the best 20 on the target area of the ranking
+before it (re-ordering more of them gained less on the tuning pool: ``experiments/grasp_quality/``)."""
+
+RERANKER_FILE = "reranker.json"
+"""The shipped re-ranker in ``cgs/pretrained/`` (card ``reranker.md``)."""
+
 SAMPLERS = ("vcgs", "graspnet", "graspnet_tai", "antipodal")
 """Names :meth:`GraspSampler.from_pretrained` accepts."""
+
+
+def pretrained_file(filename: str) -> Path:
+    """Path of a shipped file in ``cgs/pretrained/`` (FileNotFoundError when it is missing)."""
+    path = Path(str(resources.files("cgs") / "pretrained" / filename))
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"pretrained file {filename!r}: not at {path}; reinstall cgs with its shipped files "
+            "(cgs/pretrained/README.md says how each is made)"
+        )
+    return path
 
 
 def pretrained_path(name: str) -> Path:
@@ -102,6 +120,9 @@ class Grasps:
             the sampler's ``occlusion_depth`` is above 0).
         occlusion_weight: the ranking's cost per unit of ``occluded_share``
             (:attr:`ranking_scores`).
+        rerank_probability: (n,) float64, the re-ranker's probability that the grasp holds,
+            for the ``rerank_top`` best grasps on the target area; NaN for the others and
+            without a re-ranker (:mod:`cgs.sampling.rerank`).
     """
 
     poses: np.ndarray
@@ -114,11 +135,14 @@ class Grasps:
     refined: int = 0
     occluded_share: np.ndarray | None = None
     occlusion_weight: float = 0.0
+    rerank_probability: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.poses)
         if self.occluded_share is None:
             self.occluded_share = np.zeros(n)
+        if self.rerank_probability is None:
+            self.rerank_probability = np.full(n, np.nan)
         if self.collides_points is None:
             self.collides_points = np.zeros(n, bool)
         if self.collides_plane is None:
@@ -135,6 +159,7 @@ class Grasps:
             ("collides_plane", (n,)),
             ("points_in_gripper", (n,)),
             ("occluded_share", (n,)),
+            ("rerank_probability", (n,)),
         ):
             if getattr(self, name).shape != shape:
                 raise ValueError(f"{name}: expected shape {shape}, got {getattr(self, name).shape}")
@@ -151,13 +176,18 @@ class Grasps:
     @property
     def ranking_scores(self) -> np.ndarray:
         """(n,) what the grasps are ranked by within the free and the colliding ones: the score
-        less ``occlusion_weight`` times ``occluded_share``."""
-        assert self.occluded_share is not None
-        return self.scores - self.occlusion_weight * self.occluded_share
+        less ``occlusion_weight`` times ``occluded_share``; a re-ranked grasp scores 1 plus
+        its ``rerank_probability`` instead, so the re-ranked ones (the best on the target
+        area) come first, in the re-ranker's order (every other score is at most 1)."""
+        assert self.occluded_share is not None and self.rerank_probability is not None
+        base = self.scores - self.occlusion_weight * self.occluded_share
+        p = self.rerank_probability
+        return np.where(np.isfinite(p), 1.0 + p, base)
 
     def _take(self, idx: np.ndarray) -> Grasps:
         assert self.collides_points is not None and self.collides_plane is not None
         assert self.points_in_gripper is not None and self.occluded_share is not None
+        assert self.rerank_probability is not None
         return Grasps(
             self.poses[idx],
             self.scores[idx],
@@ -169,6 +199,7 @@ class Grasps:
             self.refined,
             self.occluded_share[idx],
             self.occlusion_weight,
+            self.rerank_probability[idx],
         )
 
     def order(self) -> np.ndarray:
@@ -273,6 +304,12 @@ class GraspSampler:
         occlusion_weight: that cost per unit of share (>= 0).
         occlusion_in_refinement: refinement climbs the score less that cost too (True), or
             the score alone, the cost acting in the ranking only (False).
+        reranker: a :class:`~cgs.sampling.rerank.Reranker` (or the path of its file) that
+            re-orders the ``rerank_top`` best grasps on the target area by its
+            probability that they hold (the evaluator's score and the grasp's geometry against
+            the cloud, :mod:`cgs.sampling.rerank`), or None (needs an evaluator; no effect with
+            ``collision_check`` off, the paper's ranking).
+        rerank_top: how many of the best grasps on the target area the re-ranker re-orders.
     """
 
     def __init__(
@@ -288,9 +325,12 @@ class GraspSampler:
         occlusion_depth: float = 0.0,
         occlusion_weight: float = 0.0,
         occlusion_in_refinement: bool = True,
+        reranker: Any = None,
+        rerank_top: int = SHIPPED_RERANK_TOP,
     ) -> None:
         from cgs.models import GraspCVAEModule, GraspEvaluatorModule
         from cgs.sampling.antipodal import AntipodalSampler
+        from cgs.sampling.rerank import Reranker
 
         if not isinstance(sampler, GraspCVAEModule | AntipodalSampler):
             raise ValueError(
@@ -328,6 +368,24 @@ class GraspSampler:
         self.occlusion_depth = check_margin(occlusion_depth, "occlusion_depth")
         self.occlusion_weight = check_margin(occlusion_weight, "occlusion_weight", "a weight >= 0")
         self.occlusion_in_refinement = bool(occlusion_in_refinement)
+        if isinstance(reranker, str | Path):
+            reranker = Reranker.load(reranker)
+        if reranker is not None and not isinstance(reranker, Reranker):
+            raise ValueError(
+                f"reranker: expected a Reranker, the path of its file or None, got "
+                f"{type(reranker).__name__}"
+            )
+        if reranker is not None and evaluator is None:
+            raise ValueError(
+                "reranker: it weighs the evaluator's score, and the sampler has no evaluator; "
+                "build it with an evaluator or pass reranker=None"
+            )
+        if isinstance(rerank_top, bool) or not isinstance(rerank_top, numbers.Integral):
+            raise ValueError(f"rerank_top: expected an integer >= 1, got {rerank_top!r}")
+        if rerank_top < 1:
+            raise ValueError(f"rerank_top: expected an integer >= 1, got {rerank_top}")
+        self.reranker = reranker
+        self.rerank_top = int(rerank_top)
         if isinstance(sampler, GraspCVAEModule):
             sampler.eval()
             self.mode = sampler.input_mode
@@ -359,7 +417,9 @@ class GraspSampler:
                 ``collision_min_points``, ``refine`` (default :data:`SHIPPED_REFINE` with the
                 evaluator), ``refine_top``, ``occlusion_depth`` and ``occlusion_weight``
                 (defaults :data:`SHIPPED_OCCLUSION`; they act only when :meth:`sample` is
-                given the camera) (see the class).
+                given the camera), ``reranker`` (default: the shipped one,
+                :data:`RERANKER_FILE`, with the evaluator; None turns it off) and
+                ``rerank_top`` (see the class).
         """
         from cgs.models import load_model
         from cgs.sampling.antipodal import AntipodalSampler
@@ -373,6 +433,8 @@ class GraspSampler:
         options.setdefault("refine", SHIPPED_REFINE if ev is not None else 0)
         options.setdefault("occlusion_depth", SHIPPED_OCCLUSION["depth"])
         options.setdefault("occlusion_weight", SHIPPED_OCCLUSION["weight"])
+        if ev is not None and "reranker" not in options:
+            options["reranker"] = pretrained_file(RERANKER_FILE)
         return cls(model, ev, **options)
 
     @classmethod
@@ -445,11 +507,14 @@ class GraspSampler:
                 same frame: ``(0, 0, 0)`` for a cloud in the camera frame. With it, grasps
                 reaching into the unseen space just behind the observed surface rank lower
                 and refinement moves them out of it (``occlusion_depth``,
-                ``occlusion_weight``). None: not known, no such cost.
+                ``occlusion_weight``), and the re-ranker uses its camera model. None: not
+                known, no such cost.
 
         Returns:
             :class:`Grasps` in the frame of ``points``, in sampling order, with on-target and
-            collision flags; :meth:`Grasps.top` ranks free grasps first.
+            collision flags; :meth:`Grasps.top` ranks free grasps first. With a re-ranker (and
+            ``collision_check`` on), the ``rerank_top`` best grasps on the target area carry
+            its ``rerank_probability`` and rank first, in its order.
 
         Raises:
             ValueError: a bad cloud (shape, fewer than 64 points, NaN/inf, a scale far off
@@ -531,6 +596,20 @@ class GraspSampler:
         dist, _ = cKDTree(pts[mask]).query(centers, k=1, distance_upper_bound=self.d * 1.0001)
         on_t = dist <= self.d
         flags = self.collisions(poses, obs, support, eye)
+        rerank = None
+        if self.reranker is not None and self.collision_check and on_t.any():
+            from cgs.sampling.rerank import grasp_features
+
+            # the rerank_top best on the area by the ranking before it (free ones first)
+            scores = np.asarray(scores, np.float64)
+            before = scores - self.occlusion_weight * flags.occluded_share
+            order = collision_aware_order(before, flags.any)
+            head = order[on_t[order]][: self.rerank_top]
+            feats = grasp_features(
+                poses[head], scores[head], obs, flags.any[head], eye, self.gripper
+            )
+            rerank = np.full(len(poses), np.nan)
+            rerank[head] = self.reranker.probabilities(feats, camera=eye is not None)
         return Grasps(
             poses,
             scores,
@@ -542,6 +621,7 @@ class GraspSampler:
             refined=steps,
             occluded_share=flags.occluded_share,
             occlusion_weight=self.occlusion_weight,
+            rerank_probability=rerank,
         )
 
     def collisions(

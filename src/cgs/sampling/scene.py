@@ -246,8 +246,19 @@ class SeenSurface:
     ) -> np.ndarray:
         """(G,) int64: how many of each open gripper's volume points lie between ``tolerance``
         and ``depth`` behind the observed surface (see :func:`occluded_points`)."""
+        return self.occluded_counts(grasps, gripper, (depth,), tolerance)[:, 0]
+
+    def occluded_counts(
+        self,
+        grasps: np.ndarray,
+        gripper: str | GripperSpec = "panda",
+        depths: tuple[float, ...] = (0.02,),
+        tolerance: float = 0.003,
+    ) -> np.ndarray:
+        """(G, len(depths)) int64: :meth:`occluded_points` at several depths, in one pass over
+        the rays (the ray matching is what costs)."""
         g = np.asarray(grasps, dtype=np.float64)
-        counts = np.zeros(len(g), np.int64)
+        counts = np.zeros((len(g), len(depths)), np.int64)
         if self.tree is None or not len(g):
             return counts
         local = gripper_volume_points(gripper)
@@ -263,8 +274,10 @@ class SeenSurface:
             hit = np.isfinite(dist)
             behind = np.zeros(len(dist))
             behind[hit] = r.reshape(-1)[hit] - self.range[idx[hit]]
-            occ = hit & (behind > tolerance) & (behind < depth)
-            counts[s : s + step] = occ.reshape(len(t), -1).sum(axis=1)
+            near = hit & (behind > tolerance)
+            for k, depth in enumerate(depths):
+                occ = near & (behind < depth)
+                counts[s : s + step, k] = occ.reshape(len(t), -1).sum(axis=1)
         return counts
 
 
