@@ -6,6 +6,8 @@
 #  2. rank.py replays rankings on that pool offline over a grid of depth and weight;
 #  3. the benchmark, refinement included, with the picked setting against none (200 areas),
 #     and with the cost in the ranking only.
+# The benchmark runs here predate the re-ranker (sampler.rerank=false reproduces them; make reranker
+# fits it on pool_tune and a second pool with the camera).
 # bash experiments/grasp_quality/tune.sh
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -16,11 +18,11 @@ HERE=experiments/grasp_quality
 "$PY" $HERE/rank.py $HERE/pool_tune --depths 0.03 0.05 0.1 0.3 --min-points 20 \
   --weights 2 4 8 16 32 --json $HERE/rank_tune.json > $HERE/rank_tune.txt
 cat $HERE/rank_tune.txt
-"$PY" -m cgs.benchmark -m benchmark_set=tune sampler=vcgs,graspnet sampler.occlusion_depth=0,0.05 \
+"$PY" -m cgs.benchmark -m benchmark_set=tune sampler.rerank=false sampler=vcgs,graspnet sampler.occlusion_depth=0,0.05 \
   mode=constrained budget=100 benchmark.num_areas=200 progress=false hydra.sweep.dir=$HERE/tune \
   'hydra.sweep.subdir=${hydra:runtime.choices.sampler}_occl${sampler.occlusion_depth}'
 # The cost in the ranking only (refinement climbs the score alone).
-"$PY" -m cgs.benchmark -m benchmark_set=tune sampler=vcgs sampler.occlusion_in_refinement=false \
+"$PY" -m cgs.benchmark -m benchmark_set=tune sampler.rerank=false sampler=vcgs sampler.occlusion_in_refinement=false \
   mode=constrained budget=100 benchmark.num_areas=200 progress=false hydra.sweep.dir=$HERE/tune \
   'hydra.sweep.subdir=${hydra:runtime.choices.sampler}_occl${sampler.occlusion_depth}_rankonly'
 {
@@ -28,3 +30,7 @@ cat $HERE/rank_tune.txt
   "$PY" experiments/table2/paired.py $HERE/tune/vcgs_occl0.05_rankonly $HERE/tune/vcgs_occl0.05
   "$PY" experiments/table2/paired.py $HERE/tune/graspnet_occl0.05 $HERE/tune/graspnet_occl0
 } > $HERE/tune/paired.txt
+# Ten refinement steps instead of the shipped five (the same 200 areas).
+"$PY" -m cgs.benchmark -m benchmark_set=tune sampler.rerank=false sampler=vcgs sampler.refine=10 \
+  mode=constrained budget=100 benchmark.num_areas=200 progress=false hydra.sweep.dir=$HERE/tune \
+  'hydra.sweep.subdir=${hydra:runtime.choices.sampler}_refine${sampler.refine}'

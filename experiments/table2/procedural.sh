@@ -23,11 +23,14 @@ bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER
   "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS/$dir" progress=false "$@"
 }
 # The shipped samplers as a user gets them (collision-aware ranking, the occlusion cost with the
-# camera known, 5 refinement steps).
+# camera known, 5 refinement steps, the re-ranker).
 bench shipped sampler=vcgs,graspnet,graspnet_tai mode=constrained budget=100 $AREAS benchmark.random_k=0
-# The same without the occlusion cost (the ranking shipped before it: sampler.occlusion_depth=0).
+# The same without the re-ranker (the ranking shipped before it: sampler.rerank=false).
+bench norerank sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0 \
+  sampler.rerank=false
+# Without the re-ranker and the occlusion cost (the ranking before both: sampler.occlusion_depth=0).
 bench noocclusion sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0 \
-  sampler.occlusion_depth=0
+  sampler.occlusion_depth=0 sampler.rerank=false
 # A budget of 1000 as shipped.
 bench shipped sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0
 # vcgs's own grasps: collision-aware ranking without refinement, with the random-10.
@@ -37,15 +40,17 @@ bench before sampler=vcgs sampler.checkpoint="$OLD/vcgs.ckpt" sampler.evaluator=
   mode=constrained budget=100 $AREAS benchmark.random_k=0
 # The shipped weights on the previous default set (all of its 419 areas).
 bench builtin14 benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 benchmark.random_k=0
-for d in shipped noocclusion collision before builtin14; do
+for d in shipped norerank noocclusion collision before builtin14; do
   "$PY" -m cgs.report "$RUNS/$d" --out "$RUNS/$d"
 done
 # Paired differences on the same areas (experiments/table2/paired.py), into paired.txt.
 pair() { echo "\$ python experiments/table2/paired.py $1 $2"; "$PY" experiments/table2/paired.py "$1" "$2"; echo; }
 {
   pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/shipped/graspnet_constrained_budget100
-  pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/noocclusion/vcgs_constrained_budget100
-  pair $RUNS/shipped/graspnet_constrained_budget100 $RUNS/noocclusion/graspnet_constrained_budget100
+  pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/norerank/vcgs_constrained_budget100
+  pair $RUNS/shipped/graspnet_constrained_budget100 $RUNS/norerank/graspnet_constrained_budget100
+  pair $RUNS/norerank/vcgs_constrained_budget100 $RUNS/noocclusion/vcgs_constrained_budget100
+  pair $RUNS/norerank/graspnet_constrained_budget100 $RUNS/noocclusion/graspnet_constrained_budget100
   pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/before/vcgs_constrained_budget100
   pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_constrained_budget100
   pair $RUNS/shipped/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_constrained_budget100

@@ -96,7 +96,7 @@ class LearnedSampler:
         """
         if self._sampler is not None:
             return self
-        from cgs.sampling.api import RERANKER_FILE, GraspSampler, pretrained_file, pretrained_path
+        from cgs.sampling.api import GraspSampler, pretrained_path
 
         if self.checkpoint is None:
             for what in (self.name, "evaluator"):
@@ -115,7 +115,7 @@ class LearnedSampler:
                 occlusion_depth=self.occlusion_depth,
                 occlusion_weight=self.occlusion_weight,
                 occlusion_in_refinement=self.occlusion_in_refinement,
-                reranker=self._reranker(pretrained_file, RERANKER_FILE),
+                reranker=self._reranker(),
             )
         else:
             for key, path in (("checkpoint", self.checkpoint), ("evaluator", self.evaluator)):
@@ -129,7 +129,7 @@ class LearnedSampler:
                 occlusion_depth=self.occlusion_depth,
                 occlusion_weight=self.occlusion_weight,
                 occlusion_in_refinement=self.occlusion_in_refinement,
-                reranker=self._reranker(pretrained_file, RERANKER_FILE) if self.evaluator else None,
+                reranker=self._reranker(),
             )
             self.refine = self._sampler.refine
             self.rerank = self._sampler.reranker is not None
@@ -141,9 +141,15 @@ class LearnedSampler:
             )
         return self
 
-    def _reranker(self, pretrained_file: Any, filename: str) -> Any:
-        """The shipped re-ranker's path when this sampler re-ranks, else None."""
-        return pretrained_file(filename) if self.rerank and self.collision_check else None
+    def _reranker(self) -> Path | None:
+        """The shipped re-ranker's file when this sampler re-ranks (it needs an evaluator and
+        the collision-aware ranking), else None."""
+        from cgs.sampling.api import RERANKER_FILE, pretrained_file
+
+        has_evaluator = self.checkpoint is None or bool(self.evaluator)
+        if self.rerank and self.collision_check and has_evaluator:
+            return pretrained_file(RERANKER_FILE)
+        return None
 
     def weights(self) -> dict[str, str]:
         """sha256 of each weights file this sampler reads (a benchmark job's key holds them, so
@@ -158,10 +164,9 @@ class LearnedSampler:
             else {"cvae": Path(self.checkpoint).expanduser()}
             | ({"evaluator": Path(self.evaluator).expanduser()} if self.evaluator else {})
         )
-        if self.rerank and self.collision_check:
-            from cgs.sampling.api import RERANKER_FILE, pretrained_file
-
-            files["reranker"] = pretrained_file(RERANKER_FILE)
+        reranker = self._reranker()
+        if reranker is not None:
+            files["reranker"] = reranker
         return {k: hashlib.sha256(Path(f).read_bytes()).hexdigest()[:16] for k, f in files.items()}
 
     @property

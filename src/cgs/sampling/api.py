@@ -448,7 +448,9 @@ class GraspSampler:
             evaluator: checkpoint of an evaluator ranking the grasps, or None.
             d: on-target distance, metres.
             options: ``collision_check``, ``collision_margin``, ``collision_min_points``,
-                ``refine``, ``refine_top`` (no refinement unless asked).
+                ``refine``, ``refine_top`` (no refinement unless asked), ``occlusion_*``,
+                ``reranker`` (none unless given: the shipped one weighs the shipped
+                evaluator's scores) and ``rerank_top``.
 
         Raises:
             FileNotFoundError, cgs.models.CheckpointError: missing, garbage or wrong-kind files.

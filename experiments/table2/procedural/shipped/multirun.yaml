@@ -256,6 +256,8 @@ sampler:
   refine: 5
   occlusion_depth: 0.05
   occlusion_weight: 8.0
+  occlusion_in_refinement: true
+  rerank: true
 sim:
   name: paper
   timestep: 0.002
