@@ -12,7 +12,9 @@ target area, where refinement works); rows marked occlusion give the camera (``v
 the occlusion-aware check runs too. Prints a table, then as its last line one JSON object with
 ``t100_paper``, ``t1000_paper``, ``t100_fast``, ``t1000_fast``, ``t10000_fast``,
 ``t<n>_fast_nocheck``, ``t<n>_fast_occlusion``, ``t<n>_fast_shipped_norefine``,
-``t<n>_fast_shipped_refine5`` (and their ``_occlusion`` twins; seconds) and ``speedup_1000``
+``t<n>_fast_shipped_refine5`` (and their ``_occlusion`` twins), ``t<n>_fast_shipped_norefine_norerank``
+and ``t<n>_fast_shipped_norefine_occlusion_norerank`` (the shipped sampler without its re-ranker;
+seconds) and ``speedup_1000``
 (paper / fast at 1000), plus the load average and thread count.
 """
 
@@ -106,17 +108,26 @@ def main() -> None:
             print(f"{arch:<6} {what:<20} {n:>6} {t:>9.4f} {n / t:>9.0f}", flush=True)
     # Refinement moves the grasps on the target area, which random weights rarely reach: it is
     # timed with the shipped weights (vcgs + evaluator), with and without it.
+    # The shipped sampler re-ranks its best 20 on the area (cgs.sampling.rerank); "no rerank"
+    # rows time it with reranker=None.
     shipped = cgs.GraspSampler.from_pretrained("vcgs")
-    for refine, variant, camera in (
-        (0, "_shipped_norefine", False),
-        (5, "_shipped_refine5", False),
-        (0, "_shipped_norefine_occlusion", True),
-        (5, "_shipped_refine5_occlusion", True),
+    plain = cgs.GraspSampler.from_pretrained("vcgs", reranker=None)
+    for refine, variant, camera, s in (
+        (0, "_shipped_norefine", False, shipped),
+        (5, "_shipped_refine5", False, shipped),
+        (0, "_shipped_norefine_occlusion", True, shipped),
+        (5, "_shipped_refine5_occlusion", True, shipped),
+        (0, "_shipped_norefine_norerank", False, plain),
+        (0, "_shipped_norefine_occlusion_norerank", True, plain),
     ):
         for n in (100, 1000):
-            t = median_time(shipped, pts, mask, n, args.repeats, refine, eye if camera else None)
+            t = median_time(s, pts, mask, n, args.repeats, refine, eye if camera else None)
             res[f"t{n}_fast{variant}"] = round(t, 4)
-            what = f"shipped, refine {refine}" + (" + occl." if camera else "")
+            what = (
+                f"shipped, refine {refine}"
+                + (" + occl." if camera else "")
+                + (" no rerank" if s is plain else "")
+            )
             print(f"{'fast':<6} {what:<20} {n:>6} {t:>9.4f} {n / t:>9.0f}", flush=True)
     res["speedup_1000"] = round(res["t1000_paper"] / res["t1000_fast"], 1)
     res["load_average_1min"] = os.getloadavg()[0]
