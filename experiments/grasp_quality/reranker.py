@@ -60,6 +60,16 @@ def summary(outs: list[np.ndarray]) -> dict:
     }
 
 
+def auroc(score: np.ndarray, y: np.ndarray) -> float:
+    """Area under the ROC curve of ``score`` for the labels ``y`` (ties count half)."""
+    from scipy.stats import rankdata
+
+    y = np.asarray(y, bool)
+    r = rankdata(score)
+    n1, n0 = int(y.sum()), int((~y).sum())
+    return float((r[y].sum() - n1 * (n1 + 1) / 2) / (n1 * n0))
+
+
 def paired(a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> tuple[float, float, float]:
     gain = a - b
     boot = [gain[rng.integers(0, len(gain), len(gain))].mean() for _ in range(2000)]
@@ -106,6 +116,18 @@ def card(report: dict, fitted: dict, names: list[str], n_objects: int, items: li
             f"{100 * r['shipped_initial_collision']:.1f} -> {100 * r['reranked_initial_collision']:.1f} % | "
             f"{100 * r['shipped_empty']:.1f} -> {100 * r['reranked_empty']:.1f} % |"
         )
+    lines += [
+        "",
+        "AUROC over every grasp of the pools (objects held out in turn), the evaluator's score",
+        "against the re-ranker's logit:",
+        "",
+        "| model | sampler | evaluator | re-ranker |",
+        "|---|---|---|---|",
+    ]
+    for r in report["auroc"]:
+        lines.append(
+            f"| {r['model']} | {r['sampler']} | {r['evaluator']:.3f} | {r['reranker']:.3f} |"
+        )
     lines += ["", "## Weights (per standard deviation of each feature, fitted on every grasp)", ""]
     for kind in ("camera", "no_camera"):
         m = fitted[kind]
@@ -151,10 +173,16 @@ def main(argv: list[str] | None = None) -> None:
         f"{sum(len(it['y']) for it in items)} grasps, {100 * np.mean(np.concatenate([it['y'] for it in items])):.1f} % held; "
         f"samplers {names}; {args.folds} folds by object; the shipped ranking's top {args.top} re-ordered"
     )
-    report: dict = {"pool": [str(p) for p in args.pool], "argv": sys.argv[1:], "rows": []}
+    report: dict = {
+        "pool": [str(p) for p in args.pool],
+        "argv": sys.argv[1:],
+        "rows": [],
+        "auroc": [],
+    }
     fitted: dict[str, object] = {}
     for kind, cols in (("camera", FEATURES), ("no_camera", NO_CAMERA)):
         new: dict[int, np.ndarray] = {}
+        held_out_logits: dict[int, np.ndarray] = {}
         for fold in folds:
             train = [it for it in items if it["object"] not in fold]
             model = fit_reranker(
@@ -166,6 +194,7 @@ def main(argv: list[str] | None = None) -> None:
             for i, it in enumerate(items):
                 if it["object"] in fold:
                     new[i] = executed(it, model.logits(it["X"]), it[f"base_{kind}"], args.top)
+                    held_out_logits[i] = model.logits(it["X"])
         print(f"\n{kind.replace('_', ' ')} model ({len(cols)} features):")
         print(
             "  sampler        view      shipped  re-ranked  gain [95 % CI]        IC% empty% (shipped -> re-ranked)"
@@ -208,6 +237,17 @@ def main(argv: list[str] | None = None) -> None:
                     f"{100 * base['initial_collision']:4.1f} -> {100 * re['initial_collision']:4.1f}  "
                     f"{100 * base['empty']:4.1f} -> {100 * re['empty']:4.1f}"
                 )
+        for s, name in enumerate(names):
+            idx = [i for i, it in enumerate(items) if it["sampler"] == s]
+            y = np.concatenate([items[i]["y"] for i in idx])
+            ev = auroc(np.concatenate([items[i]["score"] for i in idx]), y)
+            re = auroc(np.concatenate([held_out_logits[i] for i in idx]), y)
+            report["auroc"].append(
+                {"model": kind, "sampler": name, "evaluator": ev, "reranker": re}
+            )
+            print(
+                f"  {name}: AUROC over its {len(y)} grasps, held-out objects: evaluator {ev:.3f}, re-ranker {re:.3f}"
+            )
         fitted[kind] = fit_reranker(
             np.concatenate([it["X"] for it in items]),
             np.concatenate([it["y"] for it in items]),
