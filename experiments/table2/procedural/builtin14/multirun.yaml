@@ -203,6 +203,10 @@ sampler:
   evaluator: null
   collision_check: true
   refine: 5
+  occlusion_depth: 0.05
+  occlusion_weight: 8.0
+  occlusion_in_refinement: true
+  rerank: true
 sim:
   name: paper
   timestep: 0.002
