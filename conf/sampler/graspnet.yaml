@@ -11,6 +11,9 @@ collision_check: true
 # Evaluator-guided refinement steps before ranking, as shipped (0: the sampler's own grasps; it
 # needs an evaluator: a checkpoint given without one samples unrefined).
 refine: 5
+# While fewer than 10 grasps on the area are free after refining the best 100, the next 100 are
+# refined too, for at most refine_rounds rounds (1: the best 100 only).
+refine_rounds: 1
 # With the camera known (the benchmark's clouds are in its frame; cgs.sample's depth images),
 # the unseen space up to occlusion_depth metres behind the seen surface counts as occupied: a
 # grasp's share of its gripper's volume there costs occlusion_weight times that share in the

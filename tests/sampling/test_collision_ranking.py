@@ -219,3 +219,38 @@ def test_a_viewpoint_ranks_grasps_reaching_behind_the_seen_surface_lower(
     )
     np.testing.assert_allclose(ranked.poses, plain.poses)
     np.testing.assert_allclose(ranked.ranking_scores, ranked.scores - 4.0 * ranked.occluded_share)
+
+
+def test_refinement_rounds_go_on_while_too_few_grasps_are_free(sampler: cgs.GraspSampler) -> None:
+    """Untrained grasps on a 4 cm ball mostly enclose its points: refining only the best 8
+    frees about those 8, further rounds refine the next 8 until enough are free."""
+    rng = np.random.default_rng(0)
+    p = rng.normal(size=(1500, 3))
+    pts = 0.02 * p / np.linalg.norm(p, axis=1, keepdims=True)
+    mask = np.ones(len(pts), bool)
+    kw = {"refine": 2, "refine_top": 8}
+
+    def free(g: cgs.Grasps) -> int:
+        return int((g.on_target & ~g.collides).sum())
+
+    one = cgs.GraspSampler(sampler.sampler, sampler.evaluator, **kw)
+    base = one.sample(pts, mask, n=60, seed=4)
+    same = cgs.GraspSampler(sampler.sampler, sampler.evaluator, refine_rounds=1, **kw)
+    np.testing.assert_array_equal(same.sample(pts, mask, n=60, seed=4).poses, base.poses)
+    many = cgs.GraspSampler(
+        sampler.sampler, sampler.evaluator, refine_rounds=6, refine_min_free=60, **kw
+    )
+    more = many.sample(pts, mask, n=60, seed=4)
+    assert free(base) <= 8 < free(more)
+    # enough free after the first round: no second one
+    enough = cgs.GraspSampler(
+        sampler.sampler,
+        sampler.evaluator,
+        refine_rounds=6,
+        refine_min_free=max(1, free(base)),
+        **kw,
+    )
+    np.testing.assert_array_equal(enough.sample(pts, mask, n=60, seed=4).poses, base.poses)
+    for bad in ({"refine_rounds": 0}, {"refine_min_free": -1}, {"refine_rounds": 2.0}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            cgs.GraspSampler(sampler.sampler, sampler.evaluator, **bad)

@@ -46,6 +46,8 @@ class LearnedSampler:
             subtracted from its score (``GraspSampler(occlusion_weight=...)``).
         occlusion_in_refinement: refinement climbs the score less that cost too (True), or
             the score alone (False: the cost acts in the ranking only).
+        refine_rounds: refinement rounds while fewer than 10 grasps on the target area are free
+            (``GraspSampler(refine_rounds=...)``).
         rerank: the shipped re-ranker re-orders the best grasps on the target area
             (:mod:`cgs.sampling.rerank`; it was fitted on the shipped evaluator's scores, so
             refit it for an evaluator of your own); False: the ranking before it. It needs an
@@ -65,6 +67,7 @@ class LearnedSampler:
         occlusion_weight: float = 0.0,
         occlusion_in_refinement: bool = True,
         rerank: bool = False,
+        refine_rounds: int = 1,
     ) -> None:
         from cgs.sampling.scene import check_margin
 
@@ -83,6 +86,15 @@ class LearnedSampler:
         )
         self.occlusion_in_refinement = bool(occlusion_in_refinement)
         self.rerank = bool(rerank)
+        if (
+            isinstance(refine_rounds, bool)
+            or not isinstance(refine_rounds, int)
+            or refine_rounds < 1
+        ):
+            raise ValueError(
+                f"sampler.refine_rounds: expected an integer >= 1, got {refine_rounds!r}"
+            )
+        self.refine_rounds = int(refine_rounds)
         self.uses_target = name != "graspnet"
         self._sampler: Any = None
 
@@ -116,6 +128,7 @@ class LearnedSampler:
                 occlusion_weight=self.occlusion_weight,
                 occlusion_in_refinement=self.occlusion_in_refinement,
                 reranker=self._reranker(),
+                refine_rounds=self.refine_rounds,
             )
         else:
             for key, path in (("checkpoint", self.checkpoint), ("evaluator", self.evaluator)):
@@ -130,6 +143,7 @@ class LearnedSampler:
                 occlusion_weight=self.occlusion_weight,
                 occlusion_in_refinement=self.occlusion_in_refinement,
                 reranker=self._reranker(),
+                refine_rounds=self.refine_rounds,
             )
             self.refine = self._sampler.refine
             self.rerank = self._sampler.reranker is not None

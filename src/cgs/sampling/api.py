@@ -296,6 +296,10 @@ class GraspSampler:
         refine_top: at most this many grasps are refined per call: the best-scored ones on the
             target area (grasps off it are left as sampled), so that refinement costs the same
             at any ``n``.
+        refine_rounds: while fewer than ``refine_min_free`` grasps on the target area are free
+            of collisions after a round, the next ``refine_top`` best-scored ones on it are
+            refined too, for at most this many rounds (1: the best ``refine_top`` only).
+        refine_min_free: free grasps on the target area that end the rounds.
         occlusion_depth: with a ``viewpoint`` given to :meth:`sample`, the unseen space up to
             this many metres behind the observed surface is taken as occupied: each grasp's
             share of its open gripper's volume there (``Grasps.occluded_share``,
@@ -322,6 +326,8 @@ class GraspSampler:
         collision_min_points: int = 1,
         refine: int = 0,
         refine_top: int = 100,
+        refine_rounds: int = 1,
+        refine_min_free: int = 10,
         occlusion_depth: float = 0.0,
         occlusion_weight: float = 0.0,
         occlusion_in_refinement: bool = True,
@@ -365,6 +371,11 @@ class GraspSampler:
         if refine_top < 1:
             raise ValueError(f"refine_top: expected an integer >= 1, got {refine_top}")
         self.refine_top = int(refine_top)
+        for name, value in (("refine_rounds", refine_rounds), ("refine_min_free", refine_min_free)):
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+                raise ValueError(f"{name}: expected an integer >= 1, got {value!r}")
+        self.refine_rounds = int(refine_rounds)
+        self.refine_min_free = int(refine_min_free)
         self.occlusion_depth = check_margin(occlusion_depth, "occlusion_depth")
         self.occlusion_weight = check_margin(occlusion_weight, "occlusion_weight", "a weight >= 0")
         self.occlusion_in_refinement = bool(occlusion_in_refinement)
@@ -574,26 +585,38 @@ class GraspSampler:
             c0 = np.asarray(center_points(poses, self.gripper), np.float64)
             d0, _ = cKDTree(pts[mask]).query(c0, k=1, distance_upper_bound=self.d * 1.0001)
             on0 = np.flatnonzero(d0 <= self.d)
-            sel = on0[np.argsort(-np.asarray(scores)[on0], kind="stable")[: self.refine_top]]
-            out = refine_grasps(
-                self.evaluator,
-                ev_pts.numpy() + centroid.astype(np.float32),
-                poses[sel],
-                pts[mask],
-                steps=steps,
-                d=self.d,
-                obstacles=obs if self.collision_check else None,
-                plane=support,
-                gripper=self.gripper,
-                margin=self.collision_margin,
-                min_points=self.collision_min_points,
-                seed=seed,
-                viewpoint=eye if self.occlusion_in_refinement else None,
-                occlusion_depth=self.occlusion_depth,
-                occlusion_weight=self.occlusion_weight,
-            )
+            ranked = on0[np.argsort(-np.asarray(scores)[on0], kind="stable")]
             poses, scores = poses.copy(), np.asarray(scores, np.float64).copy()
-            poses[sel], scores[sel] = out.poses, out.scores
+            # Rounds: while fewer than refine_min_free grasps on the area are free, the next
+            # refine_top best-scored ones are refined too (refine_rounds at most): a large
+            # budget on a tabletop view, where most raw grasps reach through the table, gets
+            # as many free grasps as a small one whose grasps were all refined.
+            for r in range(self.refine_rounds):
+                sel = ranked[r * self.refine_top : (r + 1) * self.refine_top]
+                if not len(sel):
+                    break
+                if r and self.collision_check:
+                    free = ~self.collisions(poses[on0], obs, support).any
+                    if int(free.sum()) >= self.refine_min_free:
+                        break
+                out = refine_grasps(
+                    self.evaluator,
+                    ev_pts.numpy() + centroid.astype(np.float32),
+                    poses[sel],
+                    pts[mask],
+                    steps=steps,
+                    d=self.d,
+                    obstacles=obs if self.collision_check else None,
+                    plane=support,
+                    gripper=self.gripper,
+                    margin=self.collision_margin,
+                    min_points=self.collision_min_points,
+                    seed=seed + r,
+                    viewpoint=eye if self.occlusion_in_refinement else None,
+                    occlusion_depth=self.occlusion_depth,
+                    occlusion_weight=self.occlusion_weight,
+                )
+                poses[sel], scores[sel] = out.poses, out.scores
         centers = np.asarray(center_points(poses, self.gripper), np.float64)
         dist, _ = cKDTree(pts[mask]).query(centers, k=1, distance_upper_bound=self.d * 1.0001)
         on_t = dist <= self.d
