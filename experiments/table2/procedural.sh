@@ -3,7 +3,8 @@
 # every family, 7 of them held out from training, free and tabletop views), with the shipped
 # weights (retrained on procedural100 + builtin48 + the ACRONYM mug) beside the weights shipped
 # before them (commit 8866ee4: builtin48 + the mug), and the shipped weights on the previous
-# default set (benchmark_set=builtin14). bash experiments/table2/procedural.sh; finished jobs
+# default set (benchmark_set=builtin14). bash experiments/table2/procedural.sh (PAIRS_ONLY=1: only
+# the tables and paired.txt from the runs already there); finished jobs
 # are skipped (a job's key holds its weights' hashes), so a rerun adds only what is missing.
 # 500 of the set's areas, spread evenly over its objects and views (benchmark.num_areas), keep
 # each job to about 5-10 min on 2 cores.
@@ -18,7 +19,8 @@ for n in vcgs evaluator; do
   [ -s "$OLD/$n.ckpt" ] || git show "8866ee4:src/cgs/pretrained/$n.ckpt" > "$OLD/$n.ckpt"
 done
 AREAS=benchmark.num_areas=500
-bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER
+bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER (PAIRS_ONLY=1: skip)
+  [ -n "${PAIRS_ONLY:-}" ] && return 0
   local dir=$1; shift
   "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS/$dir" progress=false "$@"
 }
@@ -38,24 +40,34 @@ bench collision sampler=vcgs mode=constrained budget=100 $AREAS sampler.refine=0
 # The vcgs weights shipped before (and their evaluator), ranked and refined the same way.
 bench before sampler=vcgs sampler.checkpoint="$OLD/vcgs.ckpt" sampler.evaluator="$OLD/evaluator.ckpt" \
   mode=constrained budget=100 $AREAS benchmark.random_k=0
-# The shipped weights on the previous default set (all of its 419 areas).
+# The shipped weights on the previous default set (all of its 419 areas), with and without the
+# re-ranker.
 bench builtin14 benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 benchmark.random_k=0
-for d in shipped norerank noocclusion collision before builtin14; do
-  "$PY" -m cgs.report "$RUNS/$d" --out "$RUNS/$d"
-done
-# Paired differences on the same areas (experiments/table2/paired.py), into paired.txt.
-pair() { echo "\$ python experiments/table2/paired.py $1 $2"; "$PY" experiments/table2/paired.py "$1" "$2"; echo; }
+bench builtin14_norerank benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 \
+  benchmark.random_k=0 sampler.rerank=false
+if [ -z "${PAIRS_ONLY:-}" ]; then
+  for d in shipped norerank noocclusion collision before builtin14 builtin14_norerank; do
+    "$PY" -m cgs.report "$RUNS/$d" --out "$RUNS/$d"
+  done
+fi
+# Paired differences on the same areas (experiments/table2/paired.py), into paired.txt: the jobs
+# of one store only (collision/ and before/ hold rows of the store of 2026-12-18 until rerun).
+pair() {
+  if [ ! -f "$1/per_target.csv" ] || [ ! -f "$2/per_target.csv" ]; then
+    echo "(not run yet: $1 or $2)"; echo; return 0
+  fi
+  echo "\$ python experiments/table2/paired.py $1 $2"; "$PY" experiments/table2/paired.py "$1" "$2"; echo
+}
+B100=constrained_budget100
 {
-  pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/shipped/graspnet_constrained_budget100
-  pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/norerank/vcgs_constrained_budget100
-  pair $RUNS/shipped/graspnet_constrained_budget100 $RUNS/norerank/graspnet_constrained_budget100
-  pair $RUNS/norerank/vcgs_constrained_budget100 $RUNS/noocclusion/vcgs_constrained_budget100
-  pair $RUNS/norerank/graspnet_constrained_budget100 $RUNS/noocclusion/graspnet_constrained_budget100
-  pair $RUNS/shipped/vcgs_constrained_budget100 $RUNS/before/vcgs_constrained_budget100
-  pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_constrained_budget100
-  pair $RUNS/shipped/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_constrained_budget100
-  # the previous default set: the shipped weights against those before them (runs/shipped: sweep.sh)
-  pair $RUNS/builtin14/vcgs_constrained_budget100 experiments/table2/runs/shipped/vcgs_constrained_budget100
-  pair $RUNS/builtin14/graspnet_constrained_budget100 experiments/table2/runs/shipped/graspnet_constrained_budget100
-  pair $RUNS/builtin14/vcgs_constrained_budget100 $RUNS/builtin14/graspnet_constrained_budget100
+  pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_$B100
+  pair $RUNS/shipped/vcgs_$B100 $RUNS/norerank/vcgs_$B100
+  pair $RUNS/shipped/graspnet_$B100 $RUNS/norerank/graspnet_$B100
+  pair $RUNS/norerank/vcgs_$B100 $RUNS/noocclusion/vcgs_$B100
+  pair $RUNS/norerank/graspnet_$B100 $RUNS/noocclusion/graspnet_$B100
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
+  pair $RUNS/shipped/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_$B100
+  pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14_norerank/vcgs_$B100
+  pair $RUNS/builtin14/graspnet_$B100 $RUNS/builtin14_norerank/graspnet_$B100
+  pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14/graspnet_$B100
 } > $RUNS/paired.txt

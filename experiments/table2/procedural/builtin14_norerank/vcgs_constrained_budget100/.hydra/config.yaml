@@ -31,11 +31,16 @@ benchmark_set:
     test_fraction: 0.99
 sampler:
   _target_: cgs.evaluation.samplers.LearnedSampler
-  name: graspnet
+  name: vcgs
   checkpoint: null
   evaluator: null
   collision_check: true
   refine: 5
+  refine_rounds: 1
+  occlusion_depth: 0.05
+  occlusion_weight: 8.0
+  occlusion_in_refinement: true
+  rerank: false
 sim:
   name: paper
   timestep: 0.002
