@@ -293,7 +293,7 @@ class GraspSampler:
             more tolerates depth noise).
         refine: refinement steps :meth:`sample` takes when its ``refine`` is None (>= 0; the
             shipped samplers: 5, with an evaluator; 0 without one).
-        refine_top: at most this many grasps are refined per call: the best-scored ones on the
+        refine_top: at most this many grasps are refined per round: the best-scored ones on the
             target area (grasps off it are left as sampled), so that refinement costs the same
             at any ``n``.
         refine_rounds: while fewer than ``refine_min_free`` grasps on the target area are free
