@@ -187,7 +187,7 @@ def grasp_features(
         share = counts / len(gripper_volume_points(spec))
         for k, name in enumerate(("occluded_2cm", "occluded_5cm", "occluded_10cm")):
             out[:, col[name]] = share[:, k]
-        centers = g[:, :3, 3] + g[:, :3, 2] * float(spec.center_point[2])
+        centers = g[:, :3, :3] @ np.asarray(spec.center_point, np.float64) + g[:, :3, 3]
         ray = centers - seen.eye
         ray /= np.maximum(np.linalg.norm(ray, axis=1, keepdims=True), 1e-12)
         out[:, col["view_cos"]] = np.einsum("gi,gi->g", g[:, :3, 2], ray)
