@@ -12,8 +12,10 @@ collision_check: true
 # needs an evaluator: a checkpoint given without one samples unrefined).
 refine: 5
 # While fewer than 10 grasps on the area are free after refining the best 100, the next 100 are
-# refined too, for at most refine_rounds rounds (1: the best 100 only).
-refine_rounds: 1
+# refined too, for at most refine_rounds rounds (1: the best 100 only). 5 as shipped: picked on
+# benchmark_set=tune at budget 1000 (experiments/grasp_quality/tune_rounds/); at a budget of 100
+# one round refines every grasp, so nothing changes there.
+refine_rounds: 5
 # With the camera known (the benchmark's clouds are in its frame; cgs.sample's depth images),
 # the unseen space up to occlusion_depth metres behind the seen surface counts as occupied: a
 # grasp's share of its gripper's volume there costs occlusion_weight times that share in the

@@ -221,8 +221,10 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 def _model_name(cfg: DictConfig, sampler: Any) -> str:
     """The sampler's name, with its ranking when it is not the shipped one: ``vcgs-paper``
     (``sampler.collision_check=false``: the evaluator's score alone), ``vcgs+refine5``,
-    ``vcgs+refine5+rerank`` (the re-ranker on), ``vcgs+refine5x3+rerank`` (up to 3 rounds of
-    refinement)."""
+    ``vcgs+refine5+rerank`` (the re-ranker on), ``vcgs+refine5x1+rerank`` (1 round of
+    refinement instead of the shipped :data:`cgs.sampling.api.SHIPPED_REFINE_ROUNDS`)."""
+    from cgs.sampling.api import SHIPPED_REFINE_ROUNDS
+
     name = str(getattr(sampler, "name", type(sampler).__name__))
     if HydraConfig.initialized():
         choice = HydraConfig.get().runtime.choices.get("sampler")
@@ -232,8 +234,9 @@ def _model_name(cfg: DictConfig, sampler: Any) -> str:
         name += "-paper"
     if getattr(sampler, "refine", 0):
         name += f"+refine{int(sampler.refine)}"
-        if int(getattr(sampler, "refine_rounds", 1)) > 1:
-            name += f"x{int(sampler.refine_rounds)}"
+        rounds = int(getattr(sampler, "refine_rounds", SHIPPED_REFINE_ROUNDS))
+        if rounds != SHIPPED_REFINE_ROUNDS:
+            name += f"x{rounds}"
     if getattr(sampler, "rerank", False) and getattr(sampler, "collision_check", True):
         name += "+rerank"
     return name

@@ -12,7 +12,12 @@ import cgs
 from cgs.evaluation.samplers import LearnedSampler
 from cgs.geometry import get_gripper
 from cgs.models import GraspCVAEModule, GraspEvaluatorModule
-from cgs.sampling.api import RERANKER_FILE, SHIPPED_RERANK_TOP, pretrained_file
+from cgs.sampling.api import (
+    RERANKER_FILE,
+    SHIPPED_REFINE_ROUNDS,
+    SHIPPED_RERANK_TOP,
+    pretrained_file,
+)
 from cgs.sampling.rerank import (
     CAMERA_FEATURES,
     FEATURES,
@@ -227,6 +232,11 @@ def test_reranker_settings_are_named(models) -> None:
 def test_shipped_samplers_rerank_unless_told_not_to() -> None:
     s = cgs.GraspSampler.from_pretrained("vcgs")
     assert s.reranker is not None and s.rerank_top == SHIPPED_RERANK_TOP
+    assert s.refine_rounds == SHIPPED_REFINE_ROUNDS > 1
+    assert (
+        LearnedSampler("vcgs", refine_rounds=SHIPPED_REFINE_ROUNDS).load()._sampler.refine_rounds
+        > 1
+    )
     assert cgs.GraspSampler.from_pretrained("vcgs", reranker=None).reranker is None
     assert cgs.GraspSampler.from_pretrained("vcgs", evaluator=False).reranker is None
     on = LearnedSampler("graspnet", rerank=True).load()

@@ -54,6 +54,11 @@ SHIPPED_REFINE = 5
 the default benchmark set they lift vcgs's top-10 success at budget 100 from 53 to 81 %
 (``experiments/table2/``)."""
 
+SHIPPED_REFINE_ROUNDS = 5
+"""Refinement rounds of the shipped learned samplers: while fewer than 10 grasps on the area are
+free, the next ``refine_top`` are refined too (picked on the tuning set at budget 1000:
+``experiments/grasp_quality/tune_rounds/``)."""
+
 SHIPPED_OCCLUSION = {"depth": 0.05, "weight": 8.0}
 """The shipped samplers' occlusion cost, used when :meth:`GraspSampler.sample` is given the
 camera (``viewpoint``): the unseen space up to ``depth`` metres behind the observed surface is
@@ -442,6 +447,7 @@ class GraspSampler:
         model = load_model(pretrained_path(name), expected=["vcgs", "graspnet", "tai"])
         ev = load_model(pretrained_path("evaluator"), expected=["evaluator"]) if evaluator else None
         options.setdefault("refine", SHIPPED_REFINE if ev is not None else 0)
+        options.setdefault("refine_rounds", SHIPPED_REFINE_ROUNDS)
         options.setdefault("occlusion_depth", SHIPPED_OCCLUSION["depth"])
         options.setdefault("occlusion_weight", SHIPPED_OCCLUSION["weight"])
         if ev is not None and "reranker" not in options:

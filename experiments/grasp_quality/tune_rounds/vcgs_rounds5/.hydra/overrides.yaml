@@ -1,0 +1,8 @@
+- benchmark_set=tune
+- sampler=vcgs
+- sampler.refine_rounds=5
+- mode=constrained
+- budget=1000
+- benchmark.num_areas=200
+- benchmark.random_k=0
+- progress=False
