@@ -33,8 +33,10 @@ bench norerank sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmar
 # Without the re-ranker and the occlusion cost (the ranking before both: sampler.occlusion_depth=0).
 bench noocclusion sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0 \
   sampler.occlusion_depth=0 sampler.rerank=false
-# A budget of 1000 as shipped.
+# A budget of 1000 as shipped, and with one refinement round (the best 100 kept grasps only).
 bench shipped sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0
+bench rounds1 sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0 \
+  sampler.refine_rounds=1
 # vcgs's own grasps: collision-aware ranking without refinement, with the random-10.
 bench collision sampler=vcgs mode=constrained budget=100 $AREAS sampler.refine=0
 # The vcgs weights shipped before (and their evaluator), ranked and refined the same way.
@@ -67,6 +69,9 @@ B100=constrained_budget100
   pair $RUNS/norerank/graspnet_$B100 $RUNS/noocclusion/graspnet_$B100
   pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
   pair $RUNS/shipped/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_$B100
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/rounds1/vcgs_constrained_budget1000
+  pair $RUNS/rounds1/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
+  pair $RUNS/rounds1/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_$B100
   pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14_norerank/vcgs_$B100
   pair $RUNS/builtin14/graspnet_$B100 $RUNS/builtin14_norerank/graspnet_$B100
   pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14/graspnet_$B100
