@@ -39,10 +39,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from cgs.geometry import GripperSpec, get_gripper
-from cgs.sampling.scene import DENSE_BUDGET, SeenSurface, gripper_volume_points
+from cgs.sampling.scene import (
+    SeenSurface,
+    grasp_frame_chunks,
+    gripper_volume_points,
+    inside_boxes,
+)
 
 __all__ = [
     "CAMERA_FEATURES",
@@ -137,21 +141,11 @@ def grasp_features(
     reach = np.zeros(n)
     near = np.zeros((n, len(NEAR_MARGINS)))
     if len(obs):
-        m = max(NEAR_MARGINS)
-        centre = (lo.min(axis=0) + hi.max(axis=0)) / 2
-        radius = float(np.linalg.norm(hi.max(axis=0) - lo.min(axis=0)) / 2) + m
-        dist, _ = cKDTree(g[:, :3, :3] @ centre + g[:, :3, 3]).query(
-            obs, distance_upper_bound=radius * (1 + 1e-9)
-        )
-        cand = obs[np.isfinite(dist)]
-        step = max(1, DENSE_BUDGET // max(len(cand), 1))
-        for a in range(0, n if len(cand) else 0, step):
-            t = g[a : a + step]
-            local = t[:, :3, :3].transpose(0, 2, 1) @ (cand.T[None] - t[:, :3, 3:4])
-            x, y, z = local[:, 0], local[:, 1], local[:, 2]
+        for a, x, y, z in grasp_frame_chunks(g, obs, lo, hi, max(NEAR_MARGINS)):
+            b = slice(a, a + len(x))
             reg = (np.abs(x) < inner) & (np.abs(y) < half_y) & (z > z0) & (z < z1)
             cnt = reg.sum(axis=1)
-            between[a : a + step] = cnt
+            between[b] = cnt
             has = cnt > 0
             xs = np.where(reg, x, np.nan)
             with np.errstate(invalid="ignore"):
@@ -159,21 +153,11 @@ def grasp_features(
                 xmax = np.nanmax(np.where(has[:, None], xs, 0.0), axis=1)
                 xmean = np.nansum(np.where(reg, x, 0.0), axis=1) / np.maximum(cnt, 1)
                 zmin = np.min(np.where(reg, z, z1), axis=1)
-            width[a : a + step] = np.where(has, xmax - xmin, 0.0) / spec.max_opening
-            off[a : a + step] = np.where(has, np.abs(xmean) / inner, 1.0)
-            reach[a : a + step] = np.where(has, (z1 - zmin) / (z1 - z0), 0.0)
+            width[b] = np.where(has, xmax - xmin, 0.0) / spec.max_opening
+            off[b] = np.where(has, np.abs(xmean) / inner, 1.0)
+            reach[b] = np.where(has, (z1 - zmin) / (z1 - z0), 0.0)
             for k, mg in enumerate(NEAR_MARGINS):
-                inside = np.zeros(x.shape, bool)
-                for b in range(len(lo)):
-                    inside |= (
-                        (x >= lo[b, 0] - mg)
-                        & (x <= hi[b, 0] + mg)
-                        & (y >= lo[b, 1] - mg)
-                        & (y <= hi[b, 1] + mg)
-                        & (z >= lo[b, 2] - mg)
-                        & (z <= hi[b, 2] + mg)
-                    )
-                near[a : a + step, k] = inside.sum(axis=1)
+                near[b, k] = inside_boxes(x, y, z, lo - mg, hi + mg).sum(axis=1)
     out[:, col["points_between"]] = np.log1p(between)
     out[:, col["few_between"]] = between < 3
     out[:, col["width_between"]] = width

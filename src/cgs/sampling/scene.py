@@ -10,6 +10,7 @@ use the boxes of :func:`cgs.geometry.get_gripper`; frames are the cloud's.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -314,6 +315,49 @@ def occluded_points(
     return SeenSurface(observed, viewpoint).occluded_points(grasps, gripper, depth, tolerance)
 
 
+def grasp_frame_chunks(
+    grasps: np.ndarray, points: np.ndarray, lo: np.ndarray, hi: np.ndarray, reach: float = 0.0
+) -> Iterator[tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
+    """The points near each grasp in its frame, a chunk of grasps at a time.
+
+    Only points within the bounding sphere of the boxes ``lo``-``hi`` (grasp frame, (B, 3)
+    each), grown by ``reach``, of some grasp can matter: a KD-tree finds them, so a 300k-point
+    scene costs about what the object's points do. Yields ``(first grasp, x, y, z)``, each
+    coordinate (g, n) for the chunk's g grasps and those n points.
+    """
+    centre = (lo.min(axis=0) + hi.max(axis=0)) / 2
+    radius = float(np.linalg.norm(hi.max(axis=0) - lo.min(axis=0)) / 2) + reach
+    dist, _ = cKDTree(grasps[:, :3, :3] @ centre + grasps[:, :3, 3]).query(
+        points, distance_upper_bound=radius * (1 + 1e-9)
+    )
+    cand = points[np.isfinite(dist)]
+    if not len(cand):
+        return
+    step = max(1, DENSE_BUDGET // len(cand))
+    for s in range(0, len(grasps), step):
+        t = grasps[s : s + step]
+        # R^T (p - o) for every grasp and point, laid out (g, 3, n) so each coordinate plane is
+        # contiguous for the box tests (a batched matmul, not an einsum: 10x faster).
+        local = t[:, :3, :3].transpose(0, 2, 1) @ (cand.T[None] - t[:, :3, 3:4])
+        yield s, local[:, 0], local[:, 1], local[:, 2]
+
+
+def inside_boxes(
+    x: np.ndarray, y: np.ndarray, z: np.ndarray, lo: np.ndarray, hi: np.ndarray
+) -> np.ndarray:
+    """Bool, same shape as ``x``: the point (grasp frame) lies in one of the boxes ``lo``-``hi``."""
+    inside = np.zeros(x.shape, dtype=bool)
+    for k in range(len(lo)):
+        inside |= (
+            (x >= lo[k, 0])
+            & (x <= hi[k, 0])
+            & (y >= lo[k, 1])
+            & (y <= hi[k, 1])
+            & ((z >= lo[k, 2]) & (z <= hi[k, 2]))
+        )
+    return inside
+
+
 def gripper_collisions(
     grasps: np.ndarray,
     obstacles: np.ndarray,
@@ -361,32 +405,8 @@ def gripper_collisions(
     if len(obs) and n:
         lo = np.array([b.min for b in spec.boxes], float) - margin  # (B, 3)
         hi = np.array([b.max for b in spec.boxes], float) + margin
-        # Only points within the boxes' bounding sphere of some grasp can be inside: a KD-tree
-        # finds them, so a 300k-point scene costs about what the object's points do. Those are
-        # then tested densely, a chunk of grasps at a time.
-        centre = (lo.min(axis=0) + hi.max(axis=0)) / 2
-        radius = float(np.linalg.norm(hi.max(axis=0) - lo.min(axis=0)) / 2)
-        dist, _ = cKDTree(g[:, :3, :3] @ centre + g[:, :3, 3]).query(
-            obs, distance_upper_bound=radius * (1 + 1e-9)
-        )
-        cand = obs[np.isfinite(dist)]
-        step = max(1, DENSE_BUDGET // max(len(cand), 1))
-        for s in range(0, n if len(cand) else 0, step):
-            t = g[s : s + step]
-            # R^T (p - o) for every grasp and point, laid out (g, 3, n) so each coordinate plane
-            # is contiguous for the box tests (a batched matmul, not an einsum: 10x faster).
-            local = t[:, :3, :3].transpose(0, 2, 1) @ (cand.T[None] - t[:, :3, 3:4])
-            x, y, z = local[:, 0], local[:, 1], local[:, 2]
-            inside = np.zeros(x.shape, dtype=bool)
-            for k in range(len(lo)):
-                inside |= (
-                    (x >= lo[k, 0])
-                    & (x <= hi[k, 0])
-                    & (y >= lo[k, 1])
-                    & (y <= hi[k, 1])
-                    & ((z >= lo[k, 2]) & (z <= hi[k, 2]))
-                )
-            counts[s : s + step] = inside.sum(axis=1)
+        for s, x, y, z in grasp_frame_chunks(g, obs, lo, hi):
+            counts[s : s + len(x)] = inside_boxes(x, y, z, lo, hi).sum(axis=1)
     share = np.zeros(n)
     if viewpoint is not None and occlusion_depth > 0 and len(obs) and n:
         seen = viewpoint if isinstance(viewpoint, SeenSurface) else SeenSurface(obs, viewpoint)
