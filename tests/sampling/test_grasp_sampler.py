@@ -92,3 +92,16 @@ def test_shipped_weights_load_and_sample(name: str) -> None:
     out = s.sample(pts, mask, n=10)
     assert len(out) == 10
     assert pretrained_path(name).stat().st_size < 20e6
+
+
+@pytest.mark.parametrize("name", sorted(PRETRAINED))
+def test_shipped_weights_have_their_model_card(name: str) -> None:
+    ckpt = Path(cgs.__file__).parent / "pretrained" / PRETRAINED[name]
+    if not ckpt.is_file():
+        pytest.skip(f"{name} weights not built in this tree (make pretrained)")
+    card = ckpt.with_name(ckpt.name + ".md")  # vcgs.ckpt -> vcgs.ckpt.md, beside the weights
+    assert card.is_file(), f"no model card {card.name} beside {ckpt.name}"
+    text = card.read_text()
+    for field in ("**Command**", "**Data**", "data hash", "**Commit**", "**Training time**"):
+        assert field in text, f"{card.name} lacks {field}"
+    assert f"file `{ckpt.name}`" in text, f"{card.name} does not name the weights it describes"
