@@ -23,9 +23,16 @@ def segfault(vertices: np.ndarray, faces: np.ndarray, **options: Any) -> list:
 
 
 def hang(vertices: np.ndarray, faces: np.ndarray, **options: Any) -> list:
-    """Never return (a decomposition that hangs)."""
+    """Never return, without computing (a decomposition that waits forever)."""
     while True:
         time.sleep(1.0)
+
+
+def spin(vertices: np.ndarray, faces: np.ndarray, **options: Any) -> list:
+    """Never return, computing all the while (a decomposition that runs away)."""
+    x = 0
+    while True:
+        x += 1
 
 
 def bounding_box(vertices: np.ndarray, faces: np.ndarray, **options: Any) -> list:

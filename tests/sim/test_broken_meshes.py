@@ -199,10 +199,20 @@ def test_an_error_in_the_child_falls_back(tmp_path: Path, caplog, coacd_stand_in
     )
 
 
-def test_a_hanging_child_is_killed_at_its_time_limit() -> None:
+def test_a_computing_child_is_killed_at_its_cpu_time_limit(monkeypatch) -> None:
+    # The limit counts CPU seconds, so a loaded machine (less CPU per wall second) does not cut
+    # a decomposition short that an idle one lets finish. The backstop is moved out of the way
+    # (a loaded test machine gives the child little CPU per wall second).
+    monkeypatch.setattr(native, "WALL_BACKSTOP", 300.0)
     b = _box()
-    with pytest.raises(native.ChildFailed, match=r"timed out after 2 s"):
-        native.run_in_child(_ref(stand_in.hang), b.vertices, b.faces, {}, timeout_s=2.0)
+    with pytest.raises(native.ChildFailed, match=r"timed out after 1 CPU s$"):
+        native.run_in_child(_ref(stand_in.spin), b.vertices, b.faces, {}, timeout_s=1.0)
+
+
+def test_a_waiting_child_is_killed_at_the_wall_clock_backstop() -> None:
+    b = _box()
+    with pytest.raises(native.ChildFailed, match=r"timed out after 2 s wall-clock \(0.2 CPU s"):
+        native.run_in_child(_ref(stand_in.hang), b.vertices, b.faces, {}, timeout_s=0.2)
 
 
 def test_a_mesh_no_method_can_split_is_refused_not_fatal(

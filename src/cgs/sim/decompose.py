@@ -8,6 +8,11 @@ and (F, 3) faces in a temporary ``.npz`` and handing its parts back the same way
 (exit status < 0, 139 from a shell), a time-out or a Python error in the child is a
 :class:`ChildFailed` with the reason, never the parent's death.
 
+The time limit counts the child's CPU seconds (``RLIMIT_CPU``), not the wall clock: on a loaded
+machine a wall-clock limit cut CoACD short where an idle one let it finish, so the same store
+got other hulls (and other labels) depending on what else ran. A wall-clock backstop of
+:data:`WALL_BACKSTOP` times the limit still ends a child that waits without computing.
+
 This file is also the child's entry: the parent runs it by path (``python -P decompose.py DIR``),
 so the child imports numpy and the target only, not :mod:`cgs.sim` and MuJoCo (0.4 s, not 3 s).
 
@@ -24,7 +29,9 @@ from __future__ import annotations
 
 import importlib
 import json
+import math
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -38,6 +45,7 @@ __all__ = [
     "COARSE_OPTIONS",
     "DECOMPOSITION_TIMEOUT_S",
     "METHODS",
+    "WALL_BACKSTOP",
     "ChildFailed",
     "coacd_parts",
     "decomposition_timeout_s",
@@ -49,9 +57,14 @@ METHODS = ("coacd", "coacd-remesh", "coacd-coarse", "part-hulls")
 """Decomposition methods, in the order a failure falls back through them."""
 
 DECOMPOSITION_TIMEOUT_S = 300.0
-"""Time limit of one decomposition method on a mesh of up to :data:`TIMEOUT_FACES` faces: the
-mug takes about 10 s without remeshing and 140 s with it on the shared 2-core machine
-(experiments/sim_calibration/holed_mesh.py); twice that is left for a loaded host."""
+"""Time limit, in CPU seconds of the child, of one decomposition method on a mesh of up to
+:data:`TIMEOUT_FACES` faces: the mug takes about 10 s without remeshing and 140 s with it on the
+shared 2-core machine (experiments/sim_calibration/holed_mesh.py); twice that is left."""
+
+WALL_BACKSTOP = 10.0
+"""A child is also killed after this many times its CPU limit in wall-clock seconds: one that
+sleeps or waits (no CPU time) would otherwise never end; under a load average of 10 on 2 cores
+a computing child gets about a fifth of a core, so the CPU limit still comes first."""
 
 TIMEOUT_FACES = 100_000
 """Above this many faces the time limit grows in proportion."""
@@ -67,6 +80,11 @@ COARSE_OPTIONS: dict[str, Any] = {
 """CoACD options of ``coacd-coarse`` (over the caller's): a coarser remeshing grid, twice the
 concavity allowed, half the surface samples and fewer tree-search steps."""
 
+_CPU_LIMITS = sys.platform != "win32" and hasattr(signal, "SIGXCPU")
+"""Whether a child's limit can count its CPU seconds (``resource.RLIMIT_CPU``, POSIX)."""
+
+_SIGXCPU = int(getattr(signal, "SIGXCPU", 24))
+
 COACD_TARGET = "cgs.sim.decompose:coacd_parts"
 PART_HULLS_TARGET = "cgs.sim.decompose:part_hulls"
 
@@ -76,7 +94,7 @@ Parts = list[tuple[np.ndarray, np.ndarray]]
 
 class ChildFailed(RuntimeError):
     """A native step did not return: ``reason`` is ``crashed (signal 11)``, ``timed out after
-    300 s`` or ``failed (ValueError: ...)``."""
+    300 CPU s`` or ``failed (ValueError: ...)``."""
 
     def __init__(self, target: str, reason: str) -> None:
         super().__init__(f"{target}: {reason}")
@@ -186,7 +204,8 @@ def run_in_child(
     options: dict[str, Any],
     timeout_s: float,
 ) -> Parts:
-    """``target(vertices, faces, **options)`` in a fresh interpreter, killed after ``timeout_s``.
+    """``target(vertices, faces, **options)`` in a fresh interpreter, killed after ``timeout_s``
+    CPU seconds (or :data:`WALL_BACKSTOP` times that in wall-clock seconds).
 
     Args:
         target: ``"module:function"`` returning a list of (vertices, faces) arrays; the child's
@@ -195,7 +214,8 @@ def run_in_child(
         vertices: (V, 3) float64.
         faces: (F, 3) integer.
         options: JSON-serialisable keyword arguments.
-        timeout_s: seconds before the child is killed.
+        timeout_s: CPU seconds of the child before it is killed (where the platform has
+            ``resource.RLIMIT_CPU``; elsewhere wall-clock seconds).
 
     Raises:
         ChildFailed: the child died on a signal, ran past ``timeout_s``, raised, or returned
@@ -210,15 +230,27 @@ def run_in_child(
             vertices=np.ascontiguousarray(vertices, np.float64),
             faces=np.ascontiguousarray(faces, np.int64),
         )
+        cpu_limit = _CPU_LIMITS
         (io / "in.json").write_text(
-            json.dumps({"target": target, "options": options, "sys_path": sys.path})
+            json.dumps(
+                {
+                    "target": target,
+                    "options": options,
+                    "sys_path": sys.path,
+                    "cpu_limit_s": timeout_s if cpu_limit else None,
+                }
+            )
         )
         cmd = [sys.executable, "-P", str(Path(__file__).resolve()), str(io)]
+        wall = timeout_s * WALL_BACKSTOP if cpu_limit else timeout_s
         try:
-            proc = subprocess.run(cmd, capture_output=True, timeout=timeout_s, check=False)
+            proc = subprocess.run(cmd, capture_output=True, timeout=wall, check=False)
         except subprocess.TimeoutExpired:  # subprocess.run has killed the child
-            raise ChildFailed(target, f"timed out after {timeout_s:.0f} s") from None
+            what = f" wall-clock ({timeout_s:g} CPU s allowed)" if cpu_limit else ""
+            raise ChildFailed(target, f"timed out after {wall:g} s{what}") from None
         rc = proc.returncode
+        if cpu_limit and rc in (-_SIGXCPU, 128 + _SIGXCPU):  # past its RLIMIT_CPU
+            raise ChildFailed(target, f"timed out after {timeout_s:g} CPU s")
         if rc < 0 or rc > 128:  # killed by a signal (a shell reports 128 + signal)
             raise ChildFailed(target, f"crashed (signal {-rc if rc < 0 else rc - 128})")
         error = io / "error.txt"
@@ -246,6 +278,16 @@ def _child_main(io: Path) -> int:
     ``error.txt`` with the exception, and exit status 1)."""
     spec = json.loads((io / "in.json").read_text())
     sys.path[:0] = [p for p in spec["sys_path"] if p not in sys.path]
+    if spec.get("cpu_limit_s"):
+        import resource
+
+        soft = max(1, math.ceil(spec["cpu_limit_s"]))
+        _, hard = resource.getrlimit(resource.RLIMIT_CPU)
+        if hard != resource.RLIM_INFINITY:
+            soft = min(soft, hard)
+        # SIGXCPU at the soft limit ends the child (its default action; SIGKILL at the hard one).
+        new_hard = soft + 5 if hard == resource.RLIM_INFINITY else hard
+        resource.setrlimit(resource.RLIMIT_CPU, (soft, new_hard))
     try:
         with np.load(io / "in.npz") as z:
             vertices, faces = z["vertices"], z["faces"]
