@@ -372,6 +372,11 @@ def main() -> None:
         default=None,
         help="folder of <model>.ckpt to start stage 2 from (skips stage 1), e.g. earlier weights",
     )
+    ap.add_argument(
+        "--no-builtin",
+        action="store_true",
+        help="stage 2 without the built-in store (fine-tuning --init weights that learned it)",
+    )
     ap.add_argument("extra", nargs="*", help="more cgs.train overrides")
     args = ap.parse_args()
     SIM_NOTE = args.sim_note
@@ -382,7 +387,7 @@ def main() -> None:
     env.setdefault("MALLOC_TRIM_THRESHOLD_", "100000000000")
     env.setdefault("WANDB_MODE", "offline")
     mug = [ACRONYM_STORE] if acronym_store(Path(args.acronym), env) is not None else []
-    extras = [builtin_store(env), *mug]
+    extras = [*([] if args.no_builtin else [builtin_store(env)]), *mug]
     user_extra = list(args.extra)
     args.extra = [f"data.extra_paths={json.dumps(extras)}", *user_extra]
     for name in args.models:
