@@ -36,6 +36,7 @@ label:
   method: sim                 # sim | geometric (smoke tests only: not physics)
   workers: 1
   seed: 0
+  cache: null                 # a label cache (python -m cgs.data.labelcache STORE OUT.npz): its labels instead of the shake test where the grasps match
 
 render:
   views: 100                  # paper: 100

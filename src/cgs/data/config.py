@@ -294,6 +294,10 @@ class LabelConfig:
         geometric_friction: friction coefficient of the "geometric" test.
         geometric_max_com_dist: the "geometric" test fails grasps whose closing line passes
             farther than this from the object's centre of mass, metres.
+        cache: a label cache (:mod:`cgs.data.labelcache`: a file, or the name of one shipped
+            in ``cgs/data/labels/``) whose labels are taken where an object's grasps are the
+            ones they were made for, instead of simulating them again; None simulates all.
+            Not part of the store's hash: the data is the same either way.
     """
 
     method: str = "sim"
@@ -301,6 +305,7 @@ class LabelConfig:
     seed: int = 0
     geometric_friction: float = 0.4
     geometric_max_com_dist: float = 0.08
+    cache: str | None = None
 
     def __post_init__(self) -> None:
         _choice("label", "method", self.method, ("sim", "geometric"))

@@ -89,6 +89,7 @@ def config_hash(cfg: GenerateConfig) -> str:
     if (d.get("sim") or {}).get("finger_shape") == "box":  # ditto: the default finger shape
         d["sim"].pop("finger_shape")
     d["label"].pop("workers", None)
+    d["label"].pop("cache", None)  # labels from a cache are the labels it was made from
     if not cfg.render.tabletop_views:  # stores made before tabletop views keep their hash
         for k in TABLETOP_FIELDS:
             d["render"].pop(k, None)
@@ -120,6 +121,7 @@ def _label_all(
     index: int,
     timings: dict[str, float],
     cache_dir: Path,
+    served: dict[str, int],
 ) -> LabelledGrasps:
     t = time.perf_counter()
     if asset.grasps is not None and asset.labels is not None:
@@ -151,7 +153,13 @@ def _label_all(
     timings["sample"] += time.perf_counter() - t
     t = time.perf_counter()
     seed = cfg.label.seed + index
-    ok, outcome = label_grasps(asset, cand, cfg.label, sim_cfg, seed, cfg.gripper, cache_dir)
+    labels = _label_cache(cfg)
+    cached = labels.candidates(asset.name, cand) if labels is not None else None
+    if cached is not None:
+        ok, outcome = cached
+        served["grasps"] += len(cand)
+    else:
+        ok, outcome = label_grasps(asset, cand, cfg.label, sim_cfg, seed, cfg.gripper, cache_dir)
     timings["label"] += time.perf_counter() - t
     parts = [
         LabelledGrasps(
@@ -164,13 +172,18 @@ def _label_all(
         col = gripper_collides(pert, surface, cfg.gripper)
         timings["sample"] += time.perf_counter() - t
         t = time.perf_counter()
-        free_ok, free_out = label_grasps(
-            asset, pert[~col], cfg.label, sim_cfg, seed + 1_000_003, cfg.gripper, cache_dir
-        )
+        p_cached = labels.perturbed(asset.name, pert) if cached is not None else None
+        if p_cached is not None:
+            p_ok, p_out = p_cached
+            served["grasps"] += len(pert)
+        else:
+            free_ok, free_out = label_grasps(
+                asset, pert[~col], cfg.label, sim_cfg, seed + 1_000_003, cfg.gripper, cache_dir
+            )
+            p_ok = np.zeros(len(pert), bool)
+            p_out = np.full(len(pert), OUTCOME_COLLISION, np.int8)
+            p_ok[~col], p_out[~col] = free_ok, free_out
         timings["label"] += time.perf_counter() - t
-        p_ok = np.zeros(len(pert), bool)
-        p_out = np.full(len(pert), OUTCOME_COLLISION, np.int8)
-        p_ok[~col], p_out[~col] = free_ok, free_out
         parts.append(
             LabelledGrasps(
                 pert.astype(np.float32), p_ok, p_out, np.full(len(pert), SOURCE_PERTURBED, np.int8)
@@ -190,6 +203,7 @@ def process_object(
             positive grasp.
     """
     timings = dict.fromkeys(STAGES, 0.0)
+    served = {"grasps": 0}  # grasps whose labels came from label.cache
     t = time.perf_counter()
     name = objects.names()[index]
     try:
@@ -213,7 +227,7 @@ def process_object(
 
         refused = (MeshRefusedError,)
     try:
-        grasps = _label_all(asset, cfg, sim_cfg, rng, surface, index, timings, cache_dir)
+        grasps = _label_all(asset, cfg, sim_cfg, rng, surface, index, timings, cache_dir, served)
     except refused as e:  # a mesh the simulator cannot use: a skip with the reason
         where = asset.meta.get("file", name)
         reason = getattr(e, "reason", str(e))
@@ -296,6 +310,7 @@ def process_object(
         "candidates": int((grasps.source == SOURCE_CANDIDATE).sum()),
         "hard_negatives": int(((grasps.source == SOURCE_PERTURBED) & ~grasps.success).sum()),
         "views": len(points),
+        "labels_from_cache": served["grasps"],
         "areas": rec.num_examples,
         "dropped_areas": dropped,
         "grasps_per_area": counts.tolist(),
@@ -308,6 +323,22 @@ def process_object(
         }
     rec.validate(cfg.render.num_points)
     return rec
+
+
+_LABEL_CACHES: dict[tuple[str, str], Any] = {}
+
+
+def _label_cache(cfg: GenerateConfig) -> Any:
+    """The :class:`cgs.data.labelcache.LabelCache` of ``cfg.label.cache`` (read once per
+    process), or None when there is none."""
+    if not cfg.label.cache:
+        return None
+    from cgs.data.labelcache import LabelCache, labels_key
+
+    key = labels_key(cfg)
+    if (cfg.label.cache, key) not in _LABEL_CACHES:
+        _LABEL_CACHES[(cfg.label.cache, key)] = LabelCache.load(cfg.label.cache, key)
+    return _LABEL_CACHES[(cfg.label.cache, key)]
 
 
 # ----------------------------------------------------------------------------- workers
@@ -685,6 +716,7 @@ def _summary(
         "examples": counts["examples"],
         "grasps": counts["grasps"],
         "positive_grasps": positives,
+        "grasps_labelled_from_cache": int(sum(s.get("labels_from_cache", 0) for s in stats)),
         "dropped_empty_areas": int(sum(s.get("dropped_areas", 0) for s in stats)),
         "grasps_per_area_mean": float(gpa.mean()) if len(gpa) else 0.0,
         "grasps_per_area_median": float(np.median(gpa)) if len(gpa) else 0.0,

@@ -1,0 +1,118 @@
+"""Label caches: a store rebuilt from its exported labels is the same store, without simulating."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cgs.data.pipeline as pipeline
+from cgs.data import CongStore
+from cgs.data.labelcache import LabelCache, export_labels, labels_key, main
+from cgs.data.pipeline import config_hash, generate
+from cgs.data.testing import tiny_config
+
+
+def _arrays(path: Path) -> dict[str, np.ndarray]:
+    s = CongStore(path)
+    out: dict[str, np.ndarray] = {}
+    for i in range(len(s.object_names)):
+        for k, v in s.object_grasps(i).items():
+            out[f"{i}/{k}"] = v
+    for i in range(len(s)):
+        ex = s[i]
+        out[f"ex{i}/grasps"] = np.asarray(ex["grasps"])
+        out[f"ex{i}/mask"] = np.asarray(ex["target_mask"])
+    return out
+
+
+def _no_sim(*args, **kwargs):
+    raise AssertionError("label_grasps ran: the cache should have served these grasps")
+
+
+def test_a_store_rebuilt_from_its_labels_is_the_same_store(
+    tiny_store: Path, tmp_path: Path, monkeypatch
+) -> None:
+    cache_file = tmp_path / "labels.npz"
+    cache = export_labels(tiny_store, cache_file)
+    assert len(cache) == len(CongStore(tiny_store).object_names) == 3
+    assert cache_file.stat().st_size < 20_000  # labels and hashes only, no poses
+
+    cfg = tiny_config(tmp_path / "rebuilt.zarr")
+    cfg = dataclasses.replace(cfg, label=dataclasses.replace(cfg.label, cache=str(cache_file)))
+    assert config_hash(cfg) == config_hash(tiny_config(tiny_store))  # the cache is not data
+    monkeypatch.setattr(pipeline, "label_grasps", _no_sim)
+    summary = generate(cfg)
+    assert summary["grasps_labelled_from_cache"] == summary["grasps"] > 0
+    a, b = _arrays(tiny_store), _arrays(tmp_path / "rebuilt.zarr")
+    assert a.keys() == b.keys()
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+def test_objects_missing_from_the_cache_or_with_other_grasps_are_simulated(
+    tiny_store: Path, tmp_path: Path, monkeypatch
+) -> None:
+    full = export_labels(tiny_store, tmp_path / "all.npz")
+    names = sorted(full.entries)
+    part = LabelCache(full.key, {names[0]: full.entries[names[0]]})
+    e = full.entries[names[1]]  # labels that belong to other poses: not used
+    part.entries[names[1]] = dataclasses.replace(e, cand_digest="0" * 24)
+    part.save(tmp_path / "part.npz")
+
+    calls: list[int] = []
+    real = pipeline.label_grasps
+
+    def counting(asset, poses, *args, **kwargs):
+        calls.append(len(poses))
+        return real(asset, poses, *args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "label_grasps", counting)
+    cfg = tiny_config(tmp_path / "grown.zarr")
+    cfg = dataclasses.replace(
+        cfg, label=dataclasses.replace(cfg.label, cache=str(tmp_path / "part.npz"))
+    )
+    summary = generate(cfg)
+    n0 = len(full.entries[names[0]].success)
+    assert summary["grasps_labelled_from_cache"] == n0
+    assert len(calls) == 4  # candidates and hard negatives of the two objects not served
+    a, b = _arrays(tiny_store), _arrays(tmp_path / "grown.zarr")
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+def test_a_cache_of_another_recipe_or_a_broken_file_is_refused(
+    tiny_store: Path, tmp_path: Path
+) -> None:
+    f = tmp_path / "labels.npz"
+    cache = export_labels(tiny_store, f)
+    other = tiny_config(tmp_path / "x.zarr")
+    other = dataclasses.replace(other, label=dataclasses.replace(other.label, seed=7))
+    assert labels_key(other) != cache.key
+    with pytest.raises(ValueError, match=r"labels\.npz: its labels come from another"):
+        LabelCache.load(f, expected_key=labels_key(other))
+    # A bigger store of the same recipe (more objects) takes the same labels.
+    bigger = dataclasses.replace(
+        other,
+        label=dataclasses.replace(other.label, seed=0),
+        objects=dataclasses.replace(other.objects, count=9),
+    )
+    assert labels_key(bigger) == cache.key
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match=r"bad\.npz: not a cgs label cache"):
+        LabelCache.load(bad)
+    with pytest.raises(FileNotFoundError, match=r"label.cache 'nowhere.npz': no such file"):
+        LabelCache.load("nowhere.npz")
+
+
+def test_export_merges_into_an_existing_cache(tiny_store: Path, tmp_path: Path, capsys) -> None:
+    f = tmp_path / "labels.npz"
+    full = export_labels(tiny_store, f)
+    one = sorted(full.entries)[0]
+    LabelCache(full.key, {one: full.entries[one]}).save(f)
+    main([str(tiny_store), str(f)])
+    assert "labels of 3 objects" in capsys.readouterr().out
+    assert sorted(LabelCache.load(f).entries) == sorted(full.entries)
