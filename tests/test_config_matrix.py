@@ -150,10 +150,11 @@ def test_debug_fast_store_is_the_same_under_every_training_store(hydra_ctx) -> N
     from cgs.data.pipeline import config_hash
     from cgs.train import store_config
 
-    hashes = {
-        name: config_hash(
-            store_config(compose("train", overrides=["debug=fast", f"train_store={name}"]).store)
-        )
-        for name in ("procedural100", "builtin48")
+    stores = {
+        name: store_config(compose("train", overrides=["debug=fast", f"train_store={name}"]).store)
+        for name in ("procedural100", "procedural250", "procedural650", "builtin48")
     }
+    hashes = {name: config_hash(s) for name, s in stores.items()}
     assert len(set(hashes.values())) == 1, hashes
+    # Nor its label cache, which belongs to another recipe and would be refused.
+    assert {name: s.label.cache for name, s in stores.items()} == dict.fromkeys(stores)

@@ -15,6 +15,7 @@ store:
   render: {views: 2, tabletop_views: 0, width: 160, height: 120}
   cong: {num_queries: 16}
   split: {val_fraction: 0.34, test_fraction: 0.34}
+  label: {cache: null}   # the default store's label cache is of another recipe
 data:
   num_workers: 0
   batch_size: 4
