@@ -4,7 +4,7 @@ Labelling is most of a store's generation time (the shake test and the convex de
 needs: about 40 CPU seconds per procedural object), while everything else the pipeline makes
 (candidates, views, target areas) is cheap and deterministic given the config. A label cache
 holds, per object, only what the simulator decided: each grasp's success flag and outcome
-code, and a hash of the grasp poses they belong to (about 500 bytes per object). With
+code, and a hash of the grasp poses they belong to (about 180 bytes per object compressed). With
 ``label.cache=FILE`` the pipeline takes an object's labels from the cache where its candidates
 (and then its perturbed hard negatives) hash to the same poses, and simulates them otherwise,
 so the rebuilt store is the store the labels came from, and a store that grows (more objects of
