@@ -116,3 +116,35 @@ def test_export_merges_into_an_existing_cache(tiny_store: Path, tmp_path: Path, 
     main([str(tiny_store), str(f)])
     assert "labels of 3 objects" in capsys.readouterr().out
     assert sorted(LabelCache.load(f).entries) == sorted(full.entries)
+
+
+def test_objects_skipped_after_labelling_keep_their_labels(tiny_store: Path, tmp_path: Path):
+    """A skip (nothing held, nothing left on a table) writes its labels into its skip file, and
+    the export takes them, so a rebuild does not simulate the object again."""
+    import json
+    import shutil
+
+    from cgs.data.grasps import SOURCE_CANDIDATE, SOURCE_PERTURBED, LabelledGrasps
+    from cgs.data.record import shard_paths
+    from cgs.data.store import read_store_attrs
+
+    rng = np.random.default_rng(0)
+    poses = np.tile(np.eye(4, dtype=np.float32), (5, 1, 1))
+    poses[:, :3, 3] = rng.normal(size=(5, 3))
+    src = np.array([SOURCE_CANDIDATE] * 3 + [SOURCE_PERTURBED] * 2, np.int8)
+    grasps = LabelledGrasps(poses, np.zeros(5, bool), np.array([1, 3, 2, 2, 1], np.int8), src)
+    err = pipeline._labelled_skip("plate_00009", "render: no point left", grasps)
+    assert err.reason == "render: no point left" and err.labels["n_cand"] == 3
+
+    store = tmp_path / "store.zarr"
+    shutil.copytree(tiny_store, store)
+    _, _, skip = shard_paths(store / "shards", 99)
+    chash = read_store_attrs(store)["config_hash"]
+    doc = {"index": 99, "name": err.name, "reason": err.reason, "config_hash": chash}
+    skip.write_text(json.dumps({**doc, "labels": err.labels}))
+    cache = export_labels(store, tmp_path / "labels.npz")
+    assert len(cache) == 4
+    ok, outcome = cache.candidates("plate_00009", poses[:3])
+    assert not ok.any() and outcome.tolist() == [1, 3, 2]
+    assert cache.perturbed("plate_00009", poses[3:])[1].tolist() == [2, 1]
+    assert cache.candidates("plate_00009", poses[:3] + 1e-3) is None  # other poses: simulate

@@ -228,7 +228,8 @@ class LabelCache:
 
 
 def export_labels(store: str | Path, out: str | Path, merge: bool = True) -> LabelCache:
-    """The labels of every object of ``store`` (finished or still being generated), written to
+    """The labels of every object of ``store`` (finished or still being generated), and of the
+    objects it skipped after labelling them (their skip files keep the labels), written to
     ``out``; an existing ``out`` of the same recipe keeps its other objects (``merge``)."""
     from cgs.data.store import CongStore
 
@@ -248,10 +249,29 @@ def export_labels(store: str | Path, out: str | Path, merge: bool = True) -> Lab
         if not cand[:n_cand].all():
             raise ValueError(f"{store}: object {name}: candidates do not come first")
         cache.add(name, g["pose"][:n_cand], g["pose"][n_cand:], g["success"], g["outcome"])
+    skipped = 0
+    for f in sorted((Path(store) / "shards").glob("*.skip.json")):
+        try:  # objects labelled, then skipped (no grasp held, flat on the table)
+            doc = json.loads(f.read_text())
+        except (OSError, ValueError):
+            continue
+        lab = doc.get("labels")
+        if doc.get("config_hash") != s.attrs.get("config_hash") or not lab:
+            continue
+        n, success = int(lab["n_cand"]), np.asarray(lab["success"], bool)
+        cache.entries[str(doc["name"])] = _Entry(
+            str(lab["cand_digest"]),
+            str(lab["pert_digest"]),
+            success,
+            np.asarray(lab["outcome"], np.int8),
+            n,
+        )
+        skipped += 1
     meta = {
         "store": str(store),
         "store_config_hash": s.attrs.get("config_hash"),
         "objects": len(cache),
+        "skipped_objects_this_export": skipped,
         "written": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
     cache.save(out, meta)

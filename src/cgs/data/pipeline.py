@@ -192,6 +192,25 @@ def _label_all(
     return LabelledGrasps.concat(parts)
 
 
+def _labelled_skip(name: str, reason: str, grasps: LabelledGrasps) -> ObjectLoadError:
+    """A skip that keeps the object's labels (``labels``, written into its skip file), so
+    that a label cache exported from the store spares simulating it again."""
+    from cgs.data.labelcache import pose_digest
+
+    err = ObjectLoadError(name, reason)
+    cand = grasps.source == SOURCE_CANDIDATE
+    n = int(cand.sum())
+    if cand[:n].all() and (grasps.source[n:] == SOURCE_PERTURBED).all():
+        err.labels = {  # type: ignore[attr-defined]
+            "n_cand": n,
+            "cand_digest": pose_digest(grasps.poses[:n]),
+            "pert_digest": pose_digest(grasps.poses[n:]),
+            "success": grasps.success.astype(int).tolist(),
+            "outcome": grasps.outcome.astype(int).tolist(),
+        }
+    return err
+
+
 def process_object(
     objects: ObjectSet, index: int, cfg: GenerateConfig, sim_cfg: Any, cache_dir: Path
 ) -> ObjectRecord:
@@ -234,8 +253,8 @@ def process_object(
         raise ObjectLoadError(name, f"refused by the simulator ({where}): {reason}") from None
     positives = np.flatnonzero(grasps.success)
     if len(positives) == 0:
-        raise ObjectLoadError(
-            name, f"no positive grasp among {len(grasps)} (nothing to learn from)"
+        raise _labelled_skip(
+            name, f"no positive grasp among {len(grasps)} (nothing to learn from)", grasps
         )
     t = time.perf_counter()
     points, T, hits = render_views(asset.mesh, cfg.render, rng)
@@ -244,7 +263,7 @@ def process_object(
         try:
             tp, tT, th, tplane = render_tabletop_views(asset.mesh, cfg.render, rng, asset.name)
         except TabletopViewError as e:  # flat on the table in every pose: a skip, not a crash
-            raise ObjectLoadError(name, str(e)) from None
+            raise _labelled_skip(name, str(e), grasps) from None
         points, T = np.concatenate([points, tp]), np.concatenate([T, tT])
         hits = np.concatenate([hits, th])
         planes = np.concatenate([np.full((cfg.render.views, 4), np.nan), tplane])
@@ -362,9 +381,10 @@ def _worker_run(index: int, shard_dir: str, chash: str) -> dict[str, Any]:
         rec = process_object(_W["objects"], index, cfg, _W["sim"], _W["cache"])
     except ObjectLoadError as e:
         _, _, skip = shard_paths(Path(shard_dir), index)
-        write_json_atomic(
-            skip, {"index": index, "name": e.name, "reason": e.reason, "config_hash": chash}
-        )
+        doc = {"index": index, "name": e.name, "reason": e.reason, "config_hash": chash}
+        if getattr(e, "labels", None):
+            doc["labels"] = e.labels  # type: ignore[attr-defined]
+        write_json_atomic(skip, doc)
         return {"index": index, "skipped": e.reason, "name": e.name}
     write_shard(Path(shard_dir), rec, chash)
     return {"index": index, "name": rec.name, "stats": rec.stats}
