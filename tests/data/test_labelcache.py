@@ -148,3 +148,25 @@ def test_objects_skipped_after_labelling_keep_their_labels(tiny_store: Path, tmp
     assert not ok.any() and outcome.tolist() == [1, 3, 2]
     assert cache.perturbed("plate_00009", poses[3:])[1].tolist() == [2, 1]
     assert cache.candidates("plate_00009", poses[:3] + 1e-3) is None  # other poses: simulate
+
+
+def test_export_takes_the_unmerged_shards_of_a_build_in_progress(tiny_store: Path, tmp_path):
+    """A build merges its objects into the store only at the end: a killed or running build's
+    labels wait in its shards, and the export reads them there."""
+    import shutil
+
+    from cgs.data.record import write_shard
+    from cgs.data.store import read_store_attrs
+    from cgs.data.testing import synthetic_record
+
+    store = tmp_path / "store.zarr"
+    shutil.copytree(tiny_store, store)
+    attrs = read_store_attrs(store)
+    rec = synthetic_record(50, np.random.default_rng(0), grasps=40, num_points=attrs["num_points"])
+    write_shard(store / "shards", rec, attrs["config_hash"])
+    (store / "shards" / "000051.npz").write_bytes(b"half written")  # ignored, not fatal
+    cache = export_labels(store, tmp_path / "labels.npz")
+    assert len(cache) == 4
+    ok, outcome = cache.candidates(rec.name, rec.grasp_pose)
+    np.testing.assert_array_equal(ok, rec.grasp_success)
+    np.testing.assert_array_equal(outcome, rec.grasp_outcome)

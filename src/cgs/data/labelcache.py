@@ -239,16 +239,30 @@ def export_labels(store: str | Path, out: str | Path, merge: bool = True) -> Lab
     cache = (
         LabelCache.load(out, expected_key=key) if merge and Path(out).is_file() else LabelCache(key)
     )
-    for i, name in enumerate(s.object_names):
-        g = s.object_grasps(i)
-        src = np.asarray(g["source"])
+
+    def add(name: str, pose: np.ndarray, success: np.ndarray, outcome: np.ndarray, src: Any):
+        src = np.asarray(src)
         cand, pert = src == SOURCE_CANDIDATE, src == SOURCE_PERTURBED
         if not (cand | pert).all():  # imported labels (ACRONYM): nothing simulated to keep
-            continue
+            return
         n_cand = int(cand.sum())
         if not cand[:n_cand].all():
             raise ValueError(f"{store}: object {name}: candidates do not come first")
-        cache.add(name, g["pose"][:n_cand], g["pose"][n_cand:], g["success"], g["outcome"])
+        cache.add(name, pose[:n_cand], pose[n_cand:], success, outcome)
+
+    for i, name in enumerate(s.object_names):
+        g = s.object_grasps(i)
+        add(name, g["pose"], g["success"], g["outcome"], g["source"])
+    # Objects of a build still running (or killed) wait in shards until the final merge.
+    from cgs.data.record import ShardError, read_shard
+
+    chash = str(s.attrs.get("config_hash"))
+    for f in sorted((Path(store) / "shards").glob("[0-9]*.npz")):
+        try:
+            rec = read_shard(f.parent, int(f.stem), chash, s.num_points)
+        except (ShardError, ValueError, OSError):
+            continue  # being written, foreign or damaged: not labels to keep
+        add(rec.name, rec.grasp_pose, rec.grasp_success, rec.grasp_outcome, rec.grasp_source)
     skipped = 0
     for f in sorted((Path(store) / "shards").glob("*.skip.json")):
         try:  # objects labelled, then skipped (no grasp held, flat on the table)
