@@ -47,6 +47,7 @@ __all__ = [
     "labels_key",
     "pose_digest",
     "resolve_cache_path",
+    "simulated_entry",
 ]
 
 FORMAT = "cgs-labels-1"
@@ -86,6 +87,50 @@ class _Entry:
     success: np.ndarray  # (n_cand + n_pert,) bool
     outcome: np.ndarray  # (n_cand + n_pert,) int8
     n_cand: int
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "n_cand": self.n_cand,
+            "cand_digest": self.cand_digest,
+            "pert_digest": self.pert_digest,
+            "success": self.success.astype(int).tolist(),
+            "outcome": self.outcome.astype(int).tolist(),
+        }
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> _Entry:
+        return cls(
+            str(d["cand_digest"]),
+            str(d["pert_digest"]),
+            np.asarray(d["success"], bool),
+            np.asarray(d["outcome"], np.int8),
+            int(d["n_cand"]),
+        )
+
+
+def simulated_entry(
+    name: str, pose: np.ndarray, success: np.ndarray, outcome: np.ndarray, source: np.ndarray
+) -> _Entry | None:
+    """The cache entry of an object's grasps in the pipeline's order (simulated candidates,
+    then perturbed ones); None for imported labels (ACRONYM), which nothing simulated.
+
+    Raises:
+        ValueError: candidates and perturbed grasps are interleaved.
+    """
+    src = np.asarray(source)
+    cand, pert = src == SOURCE_CANDIDATE, src == SOURCE_PERTURBED
+    if not (cand | pert).all():
+        return None
+    n = int(cand.sum())
+    if not cand[:n].all():
+        raise ValueError(f"labels of {name}: candidates do not come first")
+    return _Entry(
+        pose_digest(pose[:n]),
+        pose_digest(pose[n:]),
+        np.asarray(success, bool).copy(),
+        np.asarray(outcome, np.int8).copy(),
+        n,
+    )
 
 
 def resolve_cache_path(value: str | Path) -> Path:
@@ -241,14 +286,9 @@ def export_labels(store: str | Path, out: str | Path, merge: bool = True) -> Lab
     )
 
     def add(name: str, pose: np.ndarray, success: np.ndarray, outcome: np.ndarray, src: Any):
-        src = np.asarray(src)
-        cand, pert = src == SOURCE_CANDIDATE, src == SOURCE_PERTURBED
-        if not (cand | pert).all():  # imported labels (ACRONYM): nothing simulated to keep
-            return
-        n_cand = int(cand.sum())
-        if not cand[:n_cand].all():
-            raise ValueError(f"{store}: object {name}: candidates do not come first")
-        cache.add(name, pose[:n_cand], pose[n_cand:], success, outcome)
+        entry = simulated_entry(name, pose, success, outcome, src)
+        if entry is not None:  # None: imported labels (ACRONYM), nothing simulated to keep
+            cache.entries[name] = entry
 
     for i, name in enumerate(s.object_names):
         g = s.object_grasps(i)
@@ -272,14 +312,7 @@ def export_labels(store: str | Path, out: str | Path, merge: bool = True) -> Lab
         lab = doc.get("labels")
         if doc.get("config_hash") != s.attrs.get("config_hash") or not lab:
             continue
-        n, success = int(lab["n_cand"]), np.asarray(lab["success"], bool)
-        cache.entries[str(doc["name"])] = _Entry(
-            str(lab["cand_digest"]),
-            str(lab["pert_digest"]),
-            success,
-            np.asarray(lab["outcome"], np.int8),
-            n,
-        )
+        cache.entries[str(doc["name"])] = _Entry.from_json(lab)
         skipped += 1
     meta = {
         "store": str(store),

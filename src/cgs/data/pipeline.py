@@ -195,19 +195,13 @@ def _label_all(
 def _labelled_skip(name: str, reason: str, grasps: LabelledGrasps) -> ObjectLoadError:
     """A skip that keeps the object's labels (``labels``, written into its skip file), so
     that a label cache exported from the store spares simulating it again."""
-    from cgs.data.labelcache import pose_digest
+    from cgs.data.labelcache import simulated_entry
 
     err = ObjectLoadError(name, reason)
-    cand = grasps.source == SOURCE_CANDIDATE
-    n = int(cand.sum())
-    if cand[:n].all() and (grasps.source[n:] == SOURCE_PERTURBED).all():
-        err.labels = {  # type: ignore[attr-defined]
-            "n_cand": n,
-            "cand_digest": pose_digest(grasps.poses[:n]),
-            "pert_digest": pose_digest(grasps.poses[n:]),
-            "success": grasps.success.astype(int).tolist(),
-            "outcome": grasps.outcome.astype(int).tolist(),
-        }
+    g = grasps
+    entry = simulated_entry(name, g.poses, g.success, g.outcome, g.source)
+    if entry is not None:
+        err.labels = entry.to_json()  # type: ignore[attr-defined]
     return err
 
 
