@@ -65,6 +65,11 @@ def test_depth_image_to_pose_list(camera_files: dict[str, Path], tmp_path: Path)
     assert [g["rank"] for g in doc["grasps"]] == list(range(300))
     np.testing.assert_allclose([g["pose"] for g in doc["grasps"]], poses)
     np.testing.assert_allclose(doc["grasps"][0]["position"], poses[0, :3, 3])
+    p = [
+        np.nan if g["rerank_probability"] is None else g["rerank_probability"]
+        for g in doc["grasps"]
+    ]
+    np.testing.assert_allclose(p, z["rerank_probability"])  # NaN (null): not re-ranked
 
     # The flags are what they say: recompute on-target from the inputs.
     pts, pixels = depth_to_cloud(depth, intr)

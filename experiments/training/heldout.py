@@ -1,4 +1,5 @@
-"""The shipped models on the held-out test objects of the default training store.
+"""The shipped models on the held-out test objects of the default training store
+(``train_store`` in ``conf/train.yaml``).
 
 ``python experiments/training/heldout.py [--store PATH] [--areas 60] [--max-cover 0.3]``:
 
@@ -33,6 +34,9 @@ sys.path.insert(0, str(REPO / "src"))
 
 
 def main() -> None:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from pretrained import main_store
+
     from cgs import GraspSampler
     from cgs.data.store import CongStore
     from cgs.models import load_model
@@ -41,9 +45,7 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     # The default training store (conf/train.yaml): its test objects were never trained on.
-    ap.add_argument(
-        "--store", default=str(Path("~/.cache/cgs/stores/procedural100-v1").expanduser())
-    )
+    ap.add_argument("--store", default=str(main_store()))
     ap.add_argument("--split", default="test")
     ap.add_argument("--areas", type=int, default=60)
     ap.add_argument("--max-cover", type=float, default=0.3)

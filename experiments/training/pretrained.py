@@ -1,6 +1,6 @@
 """Rebuild the shipped models from nothing: ``make pretrained``.
 
-1. The default training store (``conf/train_store/procedural100.yaml``: 100 procedural objects
+1. The default training store (``conf/train_store/procedural250.yaml``: 250 procedural objects
    of the 31 families that are not held out, free and tabletop views) is generated on first use
    by ``python -m cgs.train`` (resumable, cached in ``~/.cache/cgs/stores/``). Beside it, the
    48 built-in objects (``conf/train_store/builtin48.yaml``, :data:`BUILTIN_STORE`) and the
@@ -18,7 +18,7 @@
    test objects.
 
 ``--steps`` and ``--epochs`` size the run (default: :data:`EPOCHS` epochs of 100 steps of
-8 clouds x 128 grasps per model, 0.6-1.0 x 10^6 grasp examples each: what the shipped models
+8 clouds x 128 grasps per model, 1.2-2.0 x 10^6 grasp examples each: what the shipped models
 got). The trainings run one after the other; on an idle 2-core machine the whole command takes
 well under the 2-hour budget (the store about 15-40 min, each model 5-25 min), on a loaded one
 proportionally longer.
@@ -58,7 +58,7 @@ ONPOLICY_MIX = "[0.2,0.25,0.2,0.35]"
 """``data.evaluator_mix`` of the evaluator: positives, hard negatives, simulated negatives and
 the samplers' own grasps."""
 
-EPOCHS = {"vcgs": 10, "evaluator": 8, "graspnet": 8, "graspnet_tai": 6}
+EPOCHS = {"vcgs": 20, "evaluator": 12, "graspnet": 16, "graspnet_tai": 12}
 """Epochs of ``--steps`` (100) steps of each stage of each model (``--epochs`` overrides them
 all): what fits the 2-hour budget on a 2-core machine with the stores."""
 
@@ -125,7 +125,7 @@ def builtin_store(env: dict[str, str]) -> str:
 
 
 def main_store() -> Path:
-    """The default training store's path (``conf/train_store/procedural100.yaml``)."""
+    """The default training store's path (``train_store`` in ``conf/train.yaml``)."""
     from omegaconf import OmegaConf
 
     defaults = OmegaConf.to_container(OmegaConf.load(REPO / "conf" / "train.yaml").defaults)

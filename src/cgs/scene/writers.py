@@ -14,6 +14,7 @@ import numpy as np
 from cgs.geometry import get_gripper, matrix_to_quaternion
 from cgs.io import write_json, write_npz
 from cgs.io.robot import to_base, to_panda_hand
+from cgs.sampling.api import Grasps
 from cgs.scene.config import SampleConfig
 from cgs.scene.flags import Sampled
 from cgs.scene.select import Prepared
@@ -95,6 +96,16 @@ def summarize(
     }
 
 
+def drawn_scores(g: Grasps, best: np.ndarray) -> tuple[np.ndarray, str]:
+    """What the drawn grasps are coloured by, and its name: the re-ranker's probability that a
+    grasp holds where every drawn grasp has one (they were ranked by it), else the score."""
+    assert g.rerank_probability is not None
+    p = g.rerank_probability[best]
+    if len(p) and np.isfinite(p).all():
+        return p, "P(holds), re-ranker"
+    return g.scores[best], "grasp score"
+
+
 def writers(
     cfg: SampleConfig,
     out: Path,
@@ -123,6 +134,8 @@ def writers(
     if T_base_cam is not None:
         arrays["poses_base"] = to_base(T_base_cam, grasps)
         arrays["T_base_cam"] = T_base_cam
+    assert g.rerank_probability is not None
+    arrays["rerank_probability"] = g.rerank_probability
     quat = np.asarray(matrix_to_quaternion(grasps[:, :3, :3])) if len(grasps) else np.zeros((0, 4))
     rows = []
     for i in range(len(grasps)):
@@ -132,6 +145,9 @@ def writers(
             "on_target": bool(g.on_target[i]),
             "collides_plane": bool(g.collides_plane[i]),
             "collides_points": bool(g.collides_points[i]),
+            "rerank_probability": (
+                float(g.rerank_probability[i]) if np.isfinite(g.rerank_probability[i]) else None
+            ),
             "kept": bool(kept[i]),
             "position": grasps[i, :3, 3].tolist(),
             "quaternion_wxyz": quat[i].tolist(),
@@ -163,12 +179,13 @@ def writers(
     plane = prep.plane
     up = cfg.up if cfg.up is not None else (plane.normal if plane is not None else (0.0, -1.0, 0.0))
     pts, obj, tgt = prep.scene.points, prep.object_mask, prep.target_mask
+    colour, label = drawn_scores(g, best)
     if cfg.png:
         files[out / "grasps.png"] = lambda p: draw_grasps_png(
-            p, pts, obj, tgt, grasps[best], g.scores[best], cfg.gripper, tuple(up), title
+            p, pts, obj, tgt, grasps[best], colour, cfg.gripper, tuple(up), title, score_label=label
         )
     if cfg.glb or cfg.html:
-        scene3d = build_scene(pts, obj, tgt, grasps[best], g.scores[best], cfg.gripper)
+        scene3d = build_scene(pts, obj, tgt, grasps[best], colour, cfg.gripper)
         if cfg.glb:
             files[out / "grasps.glb"] = lambda p: export_glb(scene3d, p)
         if cfg.html:

@@ -46,6 +46,7 @@ def draw_grasps_png(
     title: str = "",
     max_points: int = 6000,
     seed: int = 0,
+    score_label: str = "grasp score",
 ) -> Path:
     """Draw the scene and the grasps to a PNG.
 
@@ -61,6 +62,7 @@ def draw_grasps_png(
         title: figure title.
         max_points: points drawn at most per class (a random subset beyond).
         seed: randomness of that subset.
+        score_label: what the colour bar says ``scores`` are.
 
     Returns:
         ``Path(path)``.
@@ -128,7 +130,7 @@ def draw_grasps_png(
             lo, hi = lo - 0.5, hi + 0.5
         sm = plt.cm.ScalarMappable(cmap="viridis", norm=matplotlib.colors.Normalize(lo, hi))
         cbar = fig.colorbar(sm, cax=fig.add_axes((0.9, 0.2, 0.015, 0.6)))
-        cbar.set_label("grasp score")
+        cbar.set_label(score_label)
     fig.subplots_adjust(left=0.0, right=0.88, bottom=0.0, top=0.92, wspace=0.0)
     if title:
         fig.suptitle(title, fontsize=10)
