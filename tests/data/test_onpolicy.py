@@ -89,3 +89,31 @@ def test_bad_settings_are_named(tiny_store: Path, tmp_path: Path) -> None:
         load_onpolicy(tmp_path)
     with pytest.raises(ValueError, match="grasps_per_example"):
         label_sampler_grasps(tiny_store, tmp_path / "x", grasps_per_example=0)
+
+
+def test_an_object_without_examples_gives_an_empty_shard(
+    tiny_store: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # A stored object can have no example at all (every area of its views was empty):
+    # procedural250-v1's object 150 stopped the labelling there once.
+    import cgs.data.onpolicy as onpolicy
+
+    pick = onpolicy._pick_examples
+
+    def none_for_object_0(store, obj, k, rng):  # type: ignore[no-untyped-def]
+        return np.zeros(0, np.int64) if obj == 0 else pick(store, obj, k, rng)
+
+    monkeypatch.setattr(onpolicy, "_pick_examples", none_for_object_0)
+    path = label_sampler_grasps(
+        tiny_store,
+        tmp_path / "x",
+        ("vcgs",),
+        examples_per_object=1,
+        grasps_per_example=3,
+        workers=1,
+        progress=False,
+    )
+    grasps = load_onpolicy(path)
+    assert len(grasps.of_object(0)) == 0
+    assert len(grasps.of_object(1)) == 3
+    assert grasps.arrays["sampler"].dtype == np.int8 and grasps.arrays["object"].dtype == np.int64

@@ -219,27 +219,30 @@ def label_sampler_grasps(
                 cols["object"].append(np.full(len(g), obj, np.int64))
                 cols["example"].append(np.full(len(g), int(e), np.int64))
                 cols["sampler"].append(np.full(len(g), k, np.int8))
+        # An object without examples (every area of its views was empty) gives an empty shard.
         pose = np.concatenate(cols["pose"]) if cols["pose"] else np.zeros((0, 4, 4), np.float32)
-        result = evaluate_grasps(
-            store.sim_object(obj),
-            pose.astype(np.float64),
-            cfg,
-            seed=seed,
-            workers=workers,
-            progress=False,
-        )
         arrays = {
-            k: np.concatenate(v) for k, v in cols.items() if k in ("object", "example", "sampler")
+            k: np.concatenate(cols[k]) if cols[k] else np.zeros(0, dtype)
+            for k, dtype in (("object", np.int64), ("example", np.int64), ("sampler", np.int8))
         }
-        arrays.update(
-            pose=pose,
-            success=np.asarray(result.success, bool),
-            outcome=np.asarray(result.outcome, np.int8),
-        )
+        success, outcome = np.zeros(0, bool), np.zeros(0, np.int8)
+        if len(pose):
+            result = evaluate_grasps(
+                store.sim_object(obj),
+                pose.astype(np.float64),
+                cfg,
+                seed=seed,
+                workers=workers,
+                progress=False,
+            )
+            success = np.asarray(result.success, bool)
+            outcome = np.asarray(result.outcome, np.int8)
+        arrays.update(pose=pose, success=success, outcome=outcome)
         tmp = shard.with_suffix(".tmp.npz")
         np.savez(tmp, **arrays)  # type: ignore[arg-type]
         os.replace(tmp, shard)
-        bar.set_postfix(held=f"{arrays['success'].mean():.2f}")
+        if len(success):
+            bar.set_postfix(held=f"{success.mean():.2f}")
     bar.close()
     parts = [dict(np.load(shards / f"object_{o:05d}.npz")) for o in range(n_obj)]
     merged = {k: np.concatenate([p[k] for p in parts]) for k in KEYS}
