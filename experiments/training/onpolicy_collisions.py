@@ -16,6 +16,7 @@ Prints the figures (recorded in ``onpolicy_collisions.txt``).
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 import numpy as np
@@ -30,16 +31,16 @@ OUTCOMES = ["success", "dropped", "initial_collision", "empty", "unstable"]
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--onpolicy", default="runs/pretrained/onpolicy")
-    ap.add_argument(
-        "--store", default=str(Path("~/.cache/cgs/stores/procedural100-v1").expanduser())
-    )
+    ap.add_argument("--store", default=None, help="default: the store the grasps came from")
     ap.add_argument("--n", type=int, default=240)
     args = ap.parse_args()
     z = np.load(Path(args.onpolicy) / "onpolicy.npz")
     for k, name in enumerate(z["samplers"]):
         o = z["outcome"][z["sampler"] == k]
         print(name, len(o), " ".join(f"{n} {np.mean(o == i):.1%}" for i, n in enumerate(OUTCOMES)))
-    store = CongStore(args.store)
+    store = CongStore(
+        args.store or json.loads((Path(args.onpolicy) / "meta.json").read_text())["store"]
+    )
     cfg = load_sim_config("paper")
     rng = np.random.default_rng(0)
     sel = np.flatnonzero((z["sampler"] == 0) & (z["outcome"] == 2))
