@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Table II on the default benchmark set (conf/benchmark_set/default.yaml: procedural objects of
 # every family, 7 of them held out from training, free and tabletop views), with the shipped
-# weights (retrained on procedural100 + builtin48 + the ACRONYM mug) beside the weights shipped
-# before them (commit 8866ee4: builtin48 + the mug), and the shipped weights on the previous
+# weights (retrained on procedural250 + builtin48 + the ACRONYM mug) beside the weights shipped
+# before them (commit 8866ee4: builtin48 + the mug; commit 2c33fa0: procedural100, whose rows
+# come from git and are paired below), and the shipped weights on the previous
 # default set (benchmark_set=builtin14). bash experiments/table2/procedural.sh (PAIRS_ONLY=1: only
 # the tables and paired.txt from the runs already there); finished jobs
 # are skipped (a job's key holds its weights' hashes), so a rerun adds only what is missing.
@@ -61,7 +62,20 @@ pair() {
   echo "\$ python experiments/table2/paired.py $1 $2"; "$PY" experiments/table2/paired.py "$1" "$2"; echo
 }
 B100=constrained_budget100
+# The rows of the weights shipped before this round (commit 2c33fa0: procedural100 + builtin48 +
+# the mug), as committed then: the same store and areas, so they pair with today's.
+PREV=runs/previous-2c33fa0
+for j in shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 norerank/vcgs_$B100 norerank/graspnet_$B100 \
+    builtin14/vcgs_$B100; do
+  if git cat-file -e "2c33fa0:$RUNS/$j/per_target.csv" 2>/dev/null; then
+    mkdir -p "$PREV/$j"; git show "2c33fa0:$RUNS/$j/per_target.csv" > "$PREV/$j/per_target.csv"
+  fi
+done
 {
+  pair $RUNS/shipped/vcgs_$B100 $PREV/shipped/vcgs_$B100
+  pair $RUNS/shipped/graspnet_$B100 $PREV/shipped/graspnet_$B100
+  pair $RUNS/shipped/graspnet_tai_$B100 $PREV/shipped/graspnet_tai_$B100
+  pair $RUNS/builtin14/vcgs_$B100 $PREV/builtin14/vcgs_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/norerank/vcgs_$B100
   pair $RUNS/shipped/graspnet_$B100 $RUNS/norerank/graspnet_$B100

@@ -115,14 +115,14 @@ hydra:
     task:
     - progress=false
     - benchmark_set=builtin14
-    - sampler=vcgs,graspnet
+    - sampler=graspnet
     - mode=constrained
     - budget=100
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.random_k=0,benchmark_set=builtin14,budget=100,mode=constrained,progress=false,sampler=vcgs,graspnet
+    override_dirname: benchmark.random_k=0,benchmark_set=builtin14,budget=100,mode=constrained,progress=false,sampler=graspnet
     id: ???
     num: ???
     config_name: benchmark
@@ -152,7 +152,7 @@ hydra:
       debug: null
       experiment: null
       sim: paper
-      sampler: vcgs
+      sampler: graspnet
       benchmark_set: builtin14
       benchmark: default
       hydra/env: default
@@ -198,11 +198,12 @@ benchmark_set:
     test_fraction: 0.99
 sampler:
   _target_: cgs.evaluation.samplers.LearnedSampler
-  name: vcgs
+  name: graspnet
   checkpoint: null
   evaluator: null
   collision_check: true
   refine: 5
+  refine_rounds: 5
   occlusion_depth: 0.05
   occlusion_weight: 8.0
   occlusion_in_refinement: true

@@ -2,7 +2,7 @@ hydra:
   run:
     dir: runs/benchmark/${hydra:runtime.choices.sampler}_${mode}_budget${budget}
   sweep:
-    dir: experiments/table2/procedural/shipped
+    dir: experiments/table2/procedural/norerank
     subdir: ${hydra:runtime.choices.sampler}_${mode}_budget${budget}
   launcher:
     _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
@@ -110,7 +110,7 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweep.dir=experiments/table2/procedural/shipped
+    - hydra.sweep.dir=experiments/table2/procedural/norerank
     - hydra.mode=MULTIRUN
     task:
     - progress=False
@@ -119,12 +119,13 @@ hydra:
     - budget=100
     - benchmark.num_areas=500
     - benchmark.random_k=0
+    - sampler.rerank=False
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=100,mode=constrained,progress=False,sampler=graspnet
-    id: '1'
-    num: 1
+    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=100,mode=constrained,progress=False,sampler.rerank=False,sampler=graspnet
+    id: '0'
+    num: 0
     config_name: benchmark
     env_set: {}
     env_copy: []
@@ -147,7 +148,7 @@ hydra:
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/main/experiments/table2/procedural/shipped/graspnet_constrained_budget100
+    output_dir: /work/main/experiments/table2/procedural/norerank/graspnet_constrained_budget100
     choices:
       debug: null
       experiment: null

@@ -4,3 +4,4 @@
 - budget=100
 - benchmark.num_areas=500
 - benchmark.random_k=0
+- sampler.rerank=False

@@ -1,7 +1,7 @@
 benchmark:
   protocol: table2
   split: test
-  num_areas: 500
+  num_areas: 100000
   top_k: 10
   random_k: 0
   on_target_d: 0.02
@@ -13,76 +13,25 @@ benchmark:
   workers: 2
   views: all
 benchmark_set:
-  path: ~/.cache/cgs/stores/bench-procedural49-v1
+  path: ~/.cache/cgs/stores/bench-builtin14-v3
   workers: 2
   objects:
-    kind: procedural
-    count: 49
-    seed: 1000
-    families:
-    - bottle
-    - vase
-    - cup
-    - wine_glass
-    - bowl
-    - plate
-    - rounded_box
-    - pillow
-    - ellipsoid
-    - superellipsoid
-    - prism
-    - holed_plate
-    - frame
-    - sheet
-    - bent_plate
-    - curved_sheet
-    - tray
-    - mug
-    - pot
-    - jar
-    - teapot
-    - bucket
-    - lidded_box
-    - hammer
-    - spatula
-    - screwdriver
-    - ladle
-    - wrench
-    - brush
-    - blob
-    - pebble
-    - metaballs
-    - table
-    - stool
-    - chair
-    - shelf
-    - boolean_union
-    - boolean_difference
-    - wine_glass
-    - pillow
-    - frame
-    - bucket
-    - ladle
-    - pebble
-    - stool
-    - bucket
-    - ladle
-    - table
-    - chair
+    kind: builtin
+    count: 14
+    seed: 1
   grasps:
-    num_candidates: 400
+    num_candidates: 600
     hard_negatives: 0
   render:
     views: 3
-    tabletop_views: 3
   cong:
-    num_queries: 5
+    num_queries: 10
   split:
     val_fraction: 0.0
     test_fraction: 0.99
 sampler:
   _target_: cgs.evaluation.samplers.LearnedSampler
-  name: vcgs
+  name: graspnet
   checkpoint: null
   evaluator: null
   collision_check: true
@@ -168,7 +117,7 @@ sim:
   pose_noise_rad: 0.0
 store: null
 mode: constrained
-budget: 1000
+budget: 100
 seed: 0
 out: null
 force: false

@@ -1,6 +1,6 @@
 - progress=False
-- sampler=vcgs
+- benchmark_set=builtin14
+- sampler=graspnet
 - mode=constrained
-- budget=1000
-- benchmark.num_areas=500
+- budget=100
 - benchmark.random_k=0
