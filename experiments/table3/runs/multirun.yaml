@@ -114,13 +114,13 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - benchmark=table3
-    - sampler=vcgs,graspnet
+    - sampler=vcgs,graspnet,graspnet_tai,antipodal
     - mode=constrained
     - progress=false
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark=table3,mode=constrained,progress=false,sampler=vcgs,graspnet
+    override_dirname: benchmark=table3,mode=constrained,progress=false,sampler=vcgs,graspnet,graspnet_tai,antipodal
     id: ???
     num: ???
     config_name: benchmark
@@ -252,6 +252,11 @@ sampler:
   evaluator: null
   collision_check: true
   refine: 5
+  refine_rounds: 5
+  occlusion_depth: 0.05
+  occlusion_weight: 8.0
+  occlusion_in_refinement: true
+  rerank: true
 sim:
   name: paper
   timestep: 0.002

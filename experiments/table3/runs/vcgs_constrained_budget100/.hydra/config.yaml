@@ -87,6 +87,11 @@ sampler:
   evaluator: null
   collision_check: true
   refine: 5
+  refine_rounds: 5
+  occlusion_depth: 0.05
+  occlusion_weight: 8.0
+  occlusion_in_refinement: true
+  rerank: true
 sim:
   name: paper
   timestep: 0.002
