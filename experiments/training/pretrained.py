@@ -19,9 +19,11 @@
 
 ``--steps`` and ``--epochs`` size the run (default: :data:`EPOCHS` epochs of 100 steps of
 8 clouds x 128 grasps per model, 1.2-2.0 x 10^6 grasp examples each: what the shipped models
-got). The trainings run one after the other; on an idle 2-core machine the whole command takes
-well under the 2-hour budget (the store about 15-40 min, each model 5-25 min), on a loaded one
-proportionally longer.
+got). The trainings run one after the other. With ``--init`` (stage 2 alone) the four took 50 min
+on the 2-core machine with a store build beside them (8-18 min each; the default store builds in
+about 6 min from its shipped labels, the built-in one in about 10); from nothing, stage 1 adds
+about as much again, so the whole command takes about 2 h, a loaded machine proportionally
+longer.
 """
 
 from __future__ import annotations
