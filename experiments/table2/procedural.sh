@@ -79,6 +79,14 @@ done
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/norerank/vcgs_$B100
   pair $RUNS/shipped/graspnet_$B100 $RUNS/norerank/graspnet_$B100
+  pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14/graspnet_$B100
+  # A partial rerun leaves older weights' rows in the folders it skipped: on 2026-12-24
+  # noocclusion/, rounds1/ and builtin14_norerank/ held the rows of commit 2c33fa0's weights, so
+  # the pairs below compared weights as well as settings until the whole script is rerun.
+  echo "# The pairs below involve noocclusion/, rounds1/ or builtin14_norerank/, which a partial"
+  echo "# rerun can leave with older weights' rows (on 2026-12-24 those of commit 2c33fa0): then"
+  echo "# they compare weights as well as settings."
+  echo
   pair $RUNS/norerank/vcgs_$B100 $RUNS/noocclusion/vcgs_$B100
   pair $RUNS/norerank/graspnet_$B100 $RUNS/noocclusion/graspnet_$B100
   pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
@@ -88,5 +96,4 @@ done
   pair $RUNS/rounds1/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_$B100
   pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14_norerank/vcgs_$B100
   pair $RUNS/builtin14/graspnet_$B100 $RUNS/builtin14_norerank/graspnet_$B100
-  pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14/graspnet_$B100
 } > $RUNS/paired.txt
