@@ -65,7 +65,7 @@ B100=constrained_budget100
 # The rows of the weights shipped before this round (commit 2c33fa0: procedural100 + builtin48 +
 # the mug), as committed then: the same store and areas, so they pair with today's.
 PREV=runs/previous-2c33fa0
-for j in shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 norerank/vcgs_$B100 norerank/graspnet_$B100 \
+for j in shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 shipped/vcgs_constrained_budget1000 norerank/vcgs_$B100 norerank/graspnet_$B100 \
     builtin14/vcgs_$B100; do
   if git cat-file -e "2c33fa0:$RUNS/$j/per_target.csv" 2>/dev/null; then
     mkdir -p "$PREV/$j"; git show "2c33fa0:$RUNS/$j/per_target.csv" > "$PREV/$j/per_target.csv"
@@ -76,6 +76,8 @@ done
   pair $RUNS/shipped/graspnet_$B100 $PREV/shipped/graspnet_$B100
   pair $RUNS/shipped/graspnet_tai_$B100 $PREV/shipped/graspnet_tai_$B100
   pair $RUNS/builtin14/vcgs_$B100 $PREV/builtin14/vcgs_$B100
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $PREV/shipped/vcgs_constrained_budget1000
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/norerank/vcgs_$B100
   pair $RUNS/shipped/graspnet_$B100 $RUNS/norerank/graspnet_$B100
