@@ -70,6 +70,11 @@ def test_depth_image_to_pose_list(camera_files: dict[str, Path], tmp_path: Path)
         for g in doc["grasps"]
     ]
     np.testing.assert_allclose(p, z["rerank_probability"])  # NaN (null): not re-ranked
+    # The shipped vcgs re-ranks its best grasps on the area, and cgs.sample keeps the re-ranker's
+    # probability through its rounds: those grasps rank by 1 + it.
+    re = np.isfinite(z["rerank_probability"])
+    assert re.any()
+    np.testing.assert_allclose(scores[re], 1.0 + z["rerank_probability"][re])
 
     # The flags are what they say: recompute on-target from the inputs.
     pts, pixels = depth_to_cloud(depth, intr)

@@ -211,7 +211,7 @@ class LearnedSampler:
             obstacles=obstacles,
             viewpoint=viewpoint,
         )
-        return SampleResult(g.poses, g.ranking_scores, g.collides)
+        return SampleResult(g.poses, g.ranking_scores, g.collides, g.rerank_probability)
 
 
 def prepare_sampler(sampler: Any) -> Any:

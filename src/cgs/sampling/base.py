@@ -22,16 +22,27 @@ class SampleResult:
         scores: (G,) float64, higher is better (an evaluator's probability, or a heuristic).
         collides: (G,) bool, the open gripper collides with what the sampler observed (all
             False when the sampler does not check): :meth:`top` ranks these last.
+        rerank_probability: (G,) float64, the re-ranker's probability that the grasp holds
+            where it re-ordered the grasp, NaN elsewhere (all NaN without a re-ranker).
     """
 
     grasps: np.ndarray
     scores: np.ndarray
     collides: np.ndarray | None = None
+    rerank_probability: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.collides is None:
             self.collides = np.zeros(len(self.grasps), bool)
         self.collides = np.asarray(self.collides, bool)
+        if self.rerank_probability is None:
+            self.rerank_probability = np.full(len(self.grasps), np.nan)
+        self.rerank_probability = np.asarray(self.rerank_probability, np.float64)
+        if self.rerank_probability.shape != (len(self.grasps),):
+            raise ValueError(
+                f"rerank_probability: expected ({len(self.grasps)},), "
+                f"got {self.rerank_probability.shape}"
+            )
         if self.collides.shape != (len(self.grasps),):
             raise ValueError(
                 f"collides: expected ({len(self.grasps)},) bool, got {self.collides.shape}"
@@ -56,8 +67,10 @@ class SampleResult:
         return self._take(order)
 
     def _take(self, idx: np.ndarray) -> SampleResult:
-        assert self.collides is not None
-        return SampleResult(self.grasps[idx], self.scores[idx], self.collides[idx])
+        assert self.collides is not None and self.rerank_probability is not None
+        return SampleResult(
+            self.grasps[idx], self.scores[idx], self.collides[idx], self.rerank_probability[idx]
+        )
 
     def select(self, mask: np.ndarray) -> SampleResult:
         """The grasps where ``mask`` is true, order kept."""

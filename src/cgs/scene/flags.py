@@ -66,8 +66,15 @@ def viewpoint(cfg: SampleConfig, prep: Prepared) -> np.ndarray | None:
     return None if cfg.viewpoint is None else np.asarray(cfg.viewpoint, np.float64)
 
 
-def flag_grasps(cfg: SampleConfig, prep: Prepared, poses: np.ndarray, scores: np.ndarray) -> Grasps:
-    """On-target and collision flags of each grasp (sampling order)."""
+def flag_grasps(
+    cfg: SampleConfig,
+    prep: Prepared,
+    poses: np.ndarray,
+    scores: np.ndarray,
+    rerank_probability: np.ndarray | None = None,
+) -> Grasps:
+    """On-target and collision flags of each grasp (sampling order); ``rerank_probability``
+    (the sampler's, NaN where it did not re-rank) is kept with them."""
     gripper = get_gripper(cfg.gripper)
     scene = prep.scene
     on = np.asarray(on_target(poses, scene.points[prep.target_mask], cfg.on_target_d, gripper))
@@ -81,7 +88,14 @@ def flag_grasps(cfg: SampleConfig, prep: Prepared, poses: np.ndarray, scores: np
     )
     centers = np.asarray(center_points(poses, gripper), np.float64).reshape(-1, 3)
     return Grasps(
-        poses, scores, centers, on.astype(bool), flags.cloud, flags.plane, flags.cloud_points
+        poses,
+        scores,
+        centers,
+        on.astype(bool),
+        flags.cloud,
+        flags.plane,
+        flags.cloud_points,
+        rerank_probability=rerank_probability,
     )
 
 
@@ -96,7 +110,9 @@ def concat(parts: list[Grasps]) -> Grasps:
         "collides_plane",
         "points_in_gripper",
     )
-    return Grasps(*(np.concatenate([getattr(p, f) for p in parts]) for f in fields))
+    arrays = {f: np.concatenate([getattr(p, f) for p in parts]) for f in fields}
+    rerank = np.concatenate([np.asarray(p.rerank_probability) for p in parts])
+    return Grasps(**arrays, rerank_probability=rerank)
 
 
 def round_seed(seed: int, r: int) -> int:
@@ -134,7 +150,11 @@ def sample_rounds(cfg: SampleConfig, prep: Prepared, sampler: Any) -> Sampled:
             )
         )
         g = flag_grasps(
-            cfg, prep, np.asarray(res.grasps, np.float64), np.asarray(res.scores, np.float64)
+            cfg,
+            prep,
+            np.asarray(res.grasps, np.float64),
+            np.asarray(res.scores, np.float64),
+            res.rerank_probability,
         )
         parts.append(g)
         kept += int((g.on_target & ~g.collides).sum())
