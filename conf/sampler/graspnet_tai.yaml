@@ -30,3 +30,9 @@ occlusion_in_refinement: true
 # grasps of benchmark_set=tune (cgs.sampling.rerank, experiments/grasp_quality/); false: the
 # ranking before it. Fitted on the shipped evaluator's scores: refit it for your own.
 rerank: true
+# Each raw grasp moves, before it is scored, to the nearest of 35 small shifts along its closing
+# and approach axes whose open gripper (grown by 3 mm) holds none of the observed points and
+# closes on at least 3 (cgs.sampling.snap; picked on the validation objects of the default
+# training store: experiments/grasp_quality/snap/); false: the grasps as sampled. Needs
+# collision_check.
+snap: true

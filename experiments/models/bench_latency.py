@@ -13,7 +13,8 @@ the occlusion-aware check runs too. Prints a table, then as its last line one JS
 ``t100_paper``, ``t1000_paper``, ``t100_fast``, ``t1000_fast``, ``t10000_fast``,
 ``t<n>_fast_nocheck``, ``t<n>_fast_occlusion``, ``t<n>_fast_shipped_norefine``,
 ``t<n>_fast_shipped_refine5`` (and their ``_occlusion`` twins), ``t<n>_fast_shipped_norefine_norerank``
-and ``t<n>_fast_shipped_norefine_occlusion_norerank`` (the shipped sampler without its re-ranker;
+and ``t<n>_fast_shipped_norefine_occlusion_norerank`` (the shipped sampler without its re-ranker),
+``t<n>_fast_shipped_norefine_nosnap`` and ``t<n>_fast_shipped_refine5_nosnap`` (without its snap;
 seconds) and ``speedup_1000``
 (paper / fast at 1000), plus the load average and thread count.
 """
@@ -112,6 +113,9 @@ def main() -> None:
     # rows time it with reranker=None.
     shipped = cgs.GraspSampler.from_pretrained("vcgs")
     plain = cgs.GraspSampler.from_pretrained("vcgs", reranker=None)
+    # ... and snaps the raw grasps free before scoring (cgs.sampling.snap): "no snap" rows
+    # time it with snap=False.
+    nosnap = cgs.GraspSampler.from_pretrained("vcgs", snap=False)
     for refine, variant, camera, s in (
         (0, "_shipped_norefine", False, shipped),
         (5, "_shipped_refine5", False, shipped),
@@ -119,6 +123,8 @@ def main() -> None:
         (5, "_shipped_refine5_occlusion", True, shipped),
         (0, "_shipped_norefine_norerank", False, plain),
         (0, "_shipped_norefine_occlusion_norerank", True, plain),
+        (0, "_shipped_norefine_nosnap", False, nosnap),
+        (5, "_shipped_refine5_nosnap", False, nosnap),
     ):
         for n in (100, 1000):
             t = median_time(s, pts, mask, n, args.repeats, refine, eye if camera else None)
@@ -127,6 +133,7 @@ def main() -> None:
                 f"shipped, refine {refine}"
                 + (" + occl." if camera else "")
                 + (" no rerank" if s is plain else "")
+                + (" no snap" if s is nosnap else "")
             )
             print(f"{'fast':<6} {what:<20} {n:>6} {t:>9.4f} {n / t:>9.0f}", flush=True)
     res["speedup_1000"] = round(res["t1000_paper"] / res["t1000_fast"], 1)

@@ -25,9 +25,12 @@ bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER (PAIRS_O
   local dir=$1; shift
   "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS/$dir" progress=false "$@"
 }
-# The shipped samplers as a user gets them (collision-aware ranking, the occlusion cost with the
-# camera known, 5 refinement steps, the re-ranker).
+# The shipped samplers as a user gets them (raw grasps snapped free, collision-aware ranking,
+# the occlusion cost with the camera known, 5 refinement steps, the re-ranker).
 bench shipped sampler=vcgs,graspnet,graspnet_tai mode=constrained budget=100 $AREAS benchmark.random_k=0
+# The same without the snap (cgs.sampling.snap: sampler.snap=false), the ranking before it.
+bench nosnap sampler=vcgs,graspnet,graspnet_tai mode=constrained budget=100 $AREAS benchmark.random_k=0 \
+  sampler.snap=false
 # The same without the re-ranker (the ranking shipped before it: sampler.rerank=false).
 bench norerank sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0 \
   sampler.rerank=false
@@ -38,8 +41,11 @@ bench noocclusion sampler=vcgs,graspnet mode=constrained budget=100 $AREAS bench
 bench shipped sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0
 bench rounds1 sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0 \
   sampler.refine_rounds=1
-# vcgs's own grasps: collision-aware ranking without refinement, with the random-10.
+# vcgs's own grasps: collision-aware ranking without refinement, with the random-10, snapped
+# as shipped and as sampled.
 bench collision sampler=vcgs mode=constrained budget=100 $AREAS sampler.refine=0
+bench collision_nosnap sampler=vcgs mode=constrained budget=100 $AREAS sampler.refine=0 \
+  sampler.snap=false
 # The vcgs weights shipped before (and their evaluator), ranked and refined the same way.
 bench before sampler=vcgs sampler.checkpoint="$OLD/vcgs.ckpt" sampler.evaluator="$OLD/evaluator.ckpt" \
   mode=constrained budget=100 $AREAS benchmark.random_k=0
@@ -49,7 +55,8 @@ bench builtin14 benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained b
 bench builtin14_norerank benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 \
   benchmark.random_k=0 sampler.rerank=false
 if [ -z "${PAIRS_ONLY:-}" ]; then
-  for d in shipped norerank noocclusion collision before builtin14 builtin14_norerank; do
+  for d in shipped nosnap norerank noocclusion collision collision_nosnap before builtin14 \
+      builtin14_norerank; do
     "$PY" -m cgs.report "$RUNS/$d" --out "$RUNS/$d"
   done
 fi
@@ -72,23 +79,30 @@ for j in shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 sh
   fi
 done
 {
-  pair $RUNS/shipped/vcgs_$B100 $PREV/shipped/vcgs_$B100
-  pair $RUNS/shipped/graspnet_$B100 $PREV/shipped/graspnet_$B100
-  pair $RUNS/shipped/graspnet_tai_$B100 $PREV/shipped/graspnet_tai_$B100
+  # The snap (commit 3f5d406's weights, with and without it).
+  pair $RUNS/shipped/vcgs_$B100 $RUNS/nosnap/vcgs_$B100
+  pair $RUNS/shipped/graspnet_$B100 $RUNS/nosnap/graspnet_$B100
+  pair $RUNS/shipped/graspnet_tai_$B100 $RUNS/nosnap/graspnet_tai_$B100
+  pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_$B100
+  pair $RUNS/nosnap/vcgs_$B100 $RUNS/nosnap/graspnet_$B100
+  pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14/graspnet_$B100
+  # The retrain of 2026-12-24 (commit 3f5d406's weights against 2c33fa0's), both without the snap.
+  pair $RUNS/nosnap/vcgs_$B100 $PREV/shipped/vcgs_$B100
+  pair $RUNS/nosnap/graspnet_$B100 $PREV/shipped/graspnet_$B100
+  pair $RUNS/nosnap/graspnet_tai_$B100 $PREV/shipped/graspnet_tai_$B100
+  # A partial rerun leaves older rows in the folders it skipped: on 2026-12-24 (the snap's day)
+  # norerank/, noocclusion/, rounds1/, before/, builtin14_norerank/ and shipped/*budget1000 held
+  # rows without the snap (noocclusion/, rounds1/ and builtin14_norerank/ also of commit
+  # 2c33fa0's weights), so the pairs below compared those too until the whole script is rerun.
+  echo "# The pairs below involve norerank/, noocclusion/, rounds1/, builtin14_norerank/, the"
+  echo "# budget-1000 rows or the rows of commit 2c33fa0, which a partial rerun can leave without"
+  echo "# the snap or with older weights (as on 2026-12-24): then they compare those as well."
+  echo
   pair $RUNS/builtin14/vcgs_$B100 $PREV/builtin14/vcgs_$B100
   pair $RUNS/shipped/vcgs_constrained_budget1000 $PREV/shipped/vcgs_constrained_budget1000
-  pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
-  pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_$B100
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/nosnap/vcgs_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/norerank/vcgs_$B100
   pair $RUNS/shipped/graspnet_$B100 $RUNS/norerank/graspnet_$B100
-  pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14/graspnet_$B100
-  # A partial rerun leaves older weights' rows in the folders it skipped: on 2026-12-24
-  # noocclusion/, rounds1/ and builtin14_norerank/ held the rows of commit 2c33fa0's weights, so
-  # the pairs below compared weights as well as settings until the whole script is rerun.
-  echo "# The pairs below involve noocclusion/, rounds1/ or builtin14_norerank/, which a partial"
-  echo "# rerun can leave with older weights' rows (on 2026-12-24 those of commit 2c33fa0): then"
-  echo "# they compare weights as well as settings."
-  echo
   pair $RUNS/norerank/vcgs_$B100 $RUNS/noocclusion/vcgs_$B100
   pair $RUNS/norerank/graspnet_$B100 $RUNS/noocclusion/graspnet_$B100
   pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100

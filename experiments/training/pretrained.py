@@ -51,10 +51,17 @@ MODELS = {
 """Shipped name -> ``model=`` config, in training order: the evaluator comes last, since it
 learns from the trained samplers' own grasps (:data:`ONPOLICY`)."""
 
-ONPOLICY = {"samplers": ["vcgs", "graspnet", "graspnet_tai"], "examples": 2, "grasps": 24}
+ONPOLICY = {
+    "samplers": ["vcgs", "graspnet", "graspnet_tai"],
+    "examples": 2,
+    "grasps": 24,
+    "snap": True,
+}
 """The evaluator's on-policy data (``python -m cgs.data.onpolicy``): each shipped sampler's raw
-grasps on ``examples`` target areas of every object of the store, ``grasps`` per area,
-shake-tested; written to ``<runs>/onpolicy`` (resumable) before the evaluator trains."""
+grasps on ``examples`` target areas of every object of the store, ``grasps`` per area, snapped
+free as the shipped samplers score them (``snap``, :mod:`cgs.sampling.snap`; the evaluator
+shipped on 2026-12-24 learned from raw grasps, before the snap existed), shake-tested; written
+to ``<runs>/onpolicy`` (resumable) before the evaluator trains."""
 
 ONPOLICY_MIX = "[0.2,0.25,0.2,0.35]"
 """``data.evaluator_mix`` of the evaluator: positives, hard negatives, simulated negatives and
@@ -153,6 +160,7 @@ def onpolicy_grasps(out: Path, env: dict[str, str], args: argparse.Namespace) ->
         str(ONPOLICY["grasps"]),
         "--seed",
         str(args.seed),
+        *(["--snap"] if ONPOLICY["snap"] else []),
     ]
     print("$", shlex.join(["python", *cmd[1:]]), flush=True)
     subprocess.run(cmd, cwd=REPO, env=env, check=True)

@@ -220,7 +220,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 
 def _model_name(cfg: DictConfig, sampler: Any) -> str:
     """The sampler's name, with its ranking when it is not the shipped one: ``vcgs-paper``
-    (``sampler.collision_check=false``: the evaluator's score alone), ``vcgs+refine5``,
+    (``sampler.collision_check=false``: the evaluator's score alone), ``vcgs+snap`` (raw grasps
+    snapped free, :mod:`cgs.sampling.snap`), ``vcgs+refine5``,
     ``vcgs+refine5+rerank`` (the re-ranker on), ``vcgs+refine5x1+rerank`` (1 round of
     refinement instead of the shipped :data:`cgs.sampling.api.SHIPPED_REFINE_ROUNDS`)."""
     from cgs.sampling.api import SHIPPED_REFINE_ROUNDS
@@ -232,6 +233,8 @@ def _model_name(cfg: DictConfig, sampler: Any) -> str:
             name = str(choice)
     if getattr(sampler, "collision_check", True) is False:
         name += "-paper"
+    elif getattr(sampler, "snap", False):
+        name += "+snap"
     if getattr(sampler, "refine", 0):
         name += f"+refine{int(sampler.refine)}"
         rounds = int(getattr(sampler, "refine_rounds", SHIPPED_REFINE_ROUNDS))

@@ -117,3 +117,38 @@ def test_an_object_without_examples_gives_an_empty_shard(
     assert len(grasps.of_object(0)) == 0
     assert len(grasps.of_object(1)) == 3
     assert grasps.arrays["sampler"].dtype == np.int8 and grasps.arrays["object"].dtype == np.int64
+
+
+def test_snapped_grasps_are_those_the_shipped_sampler_scores(
+    onpolicy: Path, tiny_store: Path, tmp_path: Path
+) -> None:
+    import json
+
+    from cgs.data.store import CongStore
+    from cgs.sampling.api import GraspSampler
+    from cgs.sampling.snap import snap_grasps
+
+    raw = load_onpolicy(onpolicy).arrays
+    out = label_sampler_grasps(
+        tiny_store,
+        tmp_path / "snapped",
+        ("vcgs",),
+        examples_per_object=1,
+        grasps_per_example=4,
+        workers=1,
+        progress=False,
+        snap=True,
+    )
+    assert json.loads((out.parent / "meta.json").read_text())["snap"] is True
+    assert "snap" not in json.loads((onpolicy.parent / "meta.json").read_text())
+    snapped = load_onpolicy(out).arrays
+    # Same areas and raw grasps (same seeds), each snapped in the camera frame.
+    np.testing.assert_array_equal(snapped["example"], raw["example"])
+    store = CongStore(tiny_store)
+    ex = store[int(raw["example"][0])]
+    T = ex["T_cam_obj"].astype(np.float64)
+    raw_cam = T @ raw["pose"][:4].astype(np.float64)
+    want = np.linalg.inv(T) @ snap_grasps(raw_cam, ex["points"].astype(np.float64)).poses
+    np.testing.assert_allclose(snapped["pose"][:4], want, atol=2e-4)
+    assert not np.allclose(snapped["pose"], raw["pose"], atol=1e-4)  # some grasps moved
+    assert GraspSampler.from_pretrained("vcgs", evaluator=False).snap

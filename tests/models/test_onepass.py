@@ -182,3 +182,24 @@ def test_evaluator_occupancy_counts_points_in_gripper_cells() -> None:
     assert counts.sum() == 5 and counts.max() == 3
     ix = ((np.array([0.05, 0.0, 0.09]) - lo) / (hi - lo) * np.array(OCCUPANCY_GRID)).astype(int)
     assert counts[tuple(ix)] == 2
+
+
+def test_gripper_penetration_sums_depths_inside_the_boxes() -> None:
+    from cgs.models.components.cvae import gripper_penetration
+
+    g = torch.eye(4).repeat(1, 2, 1, 1)
+    g[0, 1, 2, 3] = 1.0  # the second gripper is 1 m away from every point
+    # In the +x finger 10.1 mm deep (its inner face at x = 0.0399); above the palm (nothing);
+    # at the finger's base: 1.5 mm into the finger and 6 mm into the hand box.
+    pts = torch.tensor([[[0.05, 0.0, 0.08], [0.0, 0.0, 0.08], [0.05, 0.0, 0.06]]])
+    pen = gripper_penetration(g, pts)
+    assert pen[0, 0].item() == pytest.approx(0.0101 + 0.0015 + 0.006, abs=1e-6)
+    assert pen[0, 1].item() == 0.0
+    # A margin grows the boxes; the gradient pushes the gripper away from the finger's point.
+    assert gripper_penetration(g, pts, margin=0.01)[0, 1].item() == 0.0
+    assert gripper_penetration(g, pts, margin=0.01)[0, 0] > pen[0, 0]
+    g.requires_grad_(True)
+    gripper_penetration(g, pts[:, :1]).sum().backward()
+    assert g.grad is not None and g.grad[0, 0, 0, 3].item() < 0  # moving -x raises the depth
+    with pytest.raises(ValueError, match="points"):
+        gripper_penetration(g.detach(), torch.zeros(2, 3, 3))

@@ -131,6 +131,7 @@ def label_sampler_grasps(
     seed: int = 0,
     workers: int = 2,
     progress: bool = True,
+    snap: bool = False,
 ) -> Path:
     """Sample each shipped (or given) sampler on the store's views and shake-test its grasps.
 
@@ -139,13 +140,16 @@ def label_sampler_grasps(
             and the ``val`` / ``test`` objects measure it on the distribution it ranks).
         out: output folder (resumes from its shards).
         samplers: shipped names (``cgs.GraspSampler.from_pretrained``) or CVAE checkpoint
-            paths; their raw grasps are used (no evaluator, no collision check).
+            paths; their raw grasps are used (no evaluator, no collision check, no refinement).
         examples_per_object: target areas per object, spread over its views.
         grasps_per_example: grasps each sampler draws per target area.
         sim: the shake test's preset (``conf/sim``).
         seed: randomness of the example choice and the samplers.
         workers: shake-test processes.
         progress: a progress bar over objects.
+        snap: the raw grasps snapped free first, as the shipped samplers score them
+            (:mod:`cgs.sampling.snap`; grasps it finds no free pose for stay raw), so the
+            evaluator learns from the grasps it will rank.
 
     Returns:
         The path of ``onpolicy.npz``.
@@ -178,6 +182,8 @@ def label_sampler_grasps(
         "sim": sim,
         "seed": int(seed),
     }
+    if snap:  # only then: folders labelled before the option resume as they are
+        meta["snap"] = True
     meta_path = out / "meta.json"
     if meta_path.is_file():
         old = json.loads(meta_path.read_text())
@@ -189,12 +195,15 @@ def label_sampler_grasps(
     else:
         meta_path.write_text(json.dumps(meta, indent=2))
     built = []
+    # The snap needs the collision check; with no evaluator nothing is refined or re-ranked,
+    # and GraspSampler.sample returns its grasps in sampling order either way.
+    on = bool(snap)
     for s in samplers:
         if str(s).endswith(".ckpt"):
-            built.append(GraspSampler.from_checkpoint(s, collision_check=False))
+            built.append(GraspSampler.from_checkpoint(s, collision_check=on, snap=on))
         else:
             built.append(
-                GraspSampler.from_pretrained(str(s), evaluator=False, collision_check=False)
+                GraspSampler.from_pretrained(str(s), evaluator=False, collision_check=on, snap=on)
             )
     cfg = load_sim_config(sim)
     n_obj = store.counts["objects"]
@@ -274,9 +283,20 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--sim", default="paper")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument(
+        "--snap", action="store_true", help="snap the raw grasps free first, as shipped samplers do"
+    )
     a = p.parse_args(argv)
     path = label_sampler_grasps(
-        a.store, a.out, tuple(a.samplers), a.examples, a.grasps, a.sim, a.seed, a.workers
+        a.store,
+        a.out,
+        tuple(a.samplers),
+        a.examples,
+        a.grasps,
+        a.sim,
+        a.seed,
+        a.workers,
+        snap=a.snap,
     )
     print(path)
 

@@ -52,6 +52,10 @@ class LearnedSampler:
             (:mod:`cgs.sampling.rerank`; it was fitted on the shipped evaluator's scores, so
             refit it for an evaluator of your own); False: the ranking before it. It needs an
             evaluator and ``collision_check``.
+        snap: each raw grasp moves to the nearest small shift that is free of the observed
+            points and closes on them before it is scored (``GraspSampler(snap=...)``,
+            :mod:`cgs.sampling.snap`; the shipped samplers' configs turn it on). It needs
+            ``collision_check``.
 
     Nothing is read until :meth:`load` (or the first :meth:`sample`).
     """
@@ -68,6 +72,7 @@ class LearnedSampler:
         occlusion_in_refinement: bool = True,
         rerank: bool = False,
         refine_rounds: int = 1,
+        snap: bool = False,
     ) -> None:
         from cgs.sampling.scene import check_margin
 
@@ -86,6 +91,7 @@ class LearnedSampler:
         )
         self.occlusion_in_refinement = bool(occlusion_in_refinement)
         self.rerank = bool(rerank)
+        self.snap = bool(snap)
         if (
             isinstance(refine_rounds, bool)
             or not isinstance(refine_rounds, int)
@@ -129,6 +135,7 @@ class LearnedSampler:
                 occlusion_in_refinement=self.occlusion_in_refinement,
                 reranker=self._reranker(),
                 refine_rounds=self.refine_rounds,
+                snap=self.snap,
             )
         else:
             for key, path in (("checkpoint", self.checkpoint), ("evaluator", self.evaluator)):
@@ -144,6 +151,7 @@ class LearnedSampler:
                 occlusion_in_refinement=self.occlusion_in_refinement,
                 reranker=self._reranker(),
                 refine_rounds=self.refine_rounds,
+                snap=self.snap,
             )
             self.refine = self._sampler.refine
             self.rerank = self._sampler.reranker is not None

@@ -21,7 +21,7 @@ import torch
 
 from cgs.geometry import center_points
 from cgs.models._base import ARCHS, FORMAT_VERSION, GraspModule, per_grasp_copies, plain_hparams
-from cgs.models.components.cvae import GraspCVAE
+from cgs.models.components.cvae import GraspCVAE, gripper_penetration
 from cgs.models.components.onepass import OnePassCVAE
 from cgs.models.components.pointnet2 import (
     DEFAULT_FC_DIMS,
@@ -215,15 +215,16 @@ class GraspCVAEModule(GraspModule):
     def validation_step(self, batch: dict[str, Any], batch_idx: int) -> torch.Tensor:
         """Validation loss (z = mu) and where sampled grasps land.
 
-        Logs ``val/loss``, ``val/recon``, ``val/kl`` and, with ``val_samples > 0``,
-        ``val/on_target`` (share of sampled grasps whose center is within ``on_target_d`` of
-        the target area) and ``val/on_object`` (within ``on_object_d`` of the cloud).
+        Logs ``val/loss``, ``val/recon``, ``val/kl`` and, with ``val_samples > 0``, ``val/on_target`` (share of sampled grasps whose
+        center is within ``on_target_d`` of the target area), ``val/on_object`` (within
+        ``on_object_d`` of the cloud) and ``val/collides`` (their open gripper holds points of
+        the view).
         """
         loss = self._step(batch, "val")
         s = int(self.hparams["val_samples"])
         if s > 0 and ("view_mask" in batch or "target_mask" in batch):
-            on_t, on_o = self.landing(batch, s)
-            for name, v in (("on_target", on_t), ("on_object", on_o)):
+            on_t, on_o, hit = self.landing(batch, s, collides=True)
+            for name, v in (("on_target", on_t), ("on_object", on_o), ("collides", hit)):
                 self.log(
                     f"val/{name}",
                     v.float().mean(),
@@ -236,13 +237,14 @@ class GraspCVAEModule(GraspModule):
 
     @torch.no_grad()
     def landing(
-        self, batch: dict[str, Any], num_samples: int, seed: int = 0
-    ) -> tuple[torch.Tensor, torch.Tensor]:
+        self, batch: dict[str, Any], num_samples: int, seed: int = 0, collides: bool = False
+    ) -> tuple[torch.Tensor, ...]:
         """Sample ``num_samples`` grasps per cloud of a batch and say where they land.
 
         Returns:
             on_target, on_object: (B', S) bool, B' = the clouds sampled on
-            (``val_sample_clouds``, or all).
+            (``val_sample_clouds``, or all); with ``collides``, a third (B', S) bool: the open
+            gripper's boxes hold points of the view (:func:`gripper_penetration` > 0).
         """
         self._check_batch(batch)
         pts, feats = batch["points"], batch["features"]
@@ -263,7 +265,7 @@ class GraspCVAEModule(GraspModule):
                     for p, f in zip(pts, feats, strict=True)
                 ]
             )
-        return landing_shares(
+        shares = landing_shares(
             grasps,
             view,
             mask.bool(),
@@ -271,6 +273,10 @@ class GraspCVAEModule(GraspModule):
             float(self.hparams["on_object_d"]),
             str(self.hparams["gripper"]),
         )
+        if not collides:
+            return shares
+        hit = gripper_penetration(grasps, view, str(self.hparams["gripper"])) > 0
+        return (*shares, hit)
 
     def sample(
         self,

@@ -65,6 +65,12 @@ camera (``viewpoint``): the unseen space up to ``depth`` metres behind the obser
 taken as occupied, and a grasp's share of its gripper's volume there costs ``weight`` times
 that share. Picked on the tuning set (``experiments/grasp_quality/``)."""
 
+SHIPPED_SNAP = {"margin": 0.003}
+"""The shipped learned samplers' snap (:mod:`cgs.sampling.snap`): each raw grasp moves to the
+nearest of 35 small shifts along its closing and approach axes whose open gripper, grown by
+``margin`` metres, holds no observed point and closes on at least 3 (picked on the validation
+objects of the default training store: ``experiments/grasp_quality/snap/``)."""
+
 SHIPPED_RERANK_TOP = 20
 """Grasps the shipped re-ranker re-orders: the best 20 on the target area of the ranking
 before it (re-ordering more of them gained less on the tuning pool: ``experiments/grasp_quality/``)."""
@@ -319,6 +325,12 @@ class GraspSampler:
             the cloud, :mod:`cgs.sampling.rerank`), or None (needs an evaluator; no effect with
             ``collision_check`` off, the paper's ranking).
         rerank_top: how many of the best grasps on the target area the re-ranker re-orders.
+        snap: move each of a CVAE's raw grasps, before it is scored, to the nearest small shift
+            along its closing and approach axes that is free of the observed points and the
+            plane and closes on the points (:func:`cgs.sampling.snap.snap_grasps`); needs
+            ``collision_check`` (off with it: the paper's protocol). The antipodal sampler's
+            grasps are free by construction and are not moved.
+        snap_margin: the snap's clearance, metres (>= 0).
     """
 
     def __init__(
@@ -338,6 +350,8 @@ class GraspSampler:
         occlusion_in_refinement: bool = True,
         reranker: Any = None,
         rerank_top: int = SHIPPED_RERANK_TOP,
+        snap: bool = False,
+        snap_margin: float = SHIPPED_SNAP["margin"],
     ) -> None:
         from cgs.models import GraspCVAEModule, GraspEvaluatorModule
         from cgs.sampling.antipodal import AntipodalSampler
@@ -370,6 +384,10 @@ class GraspSampler:
         self.collision_check = bool(collision_check)
         self.collision_margin = check_margin(collision_margin)
         self.collision_min_points = int(collision_min_points)
+        if not isinstance(snap, bool | np.bool_):
+            raise ValueError(f"snap: expected True or False, got {snap!r}")
+        self.snap = bool(snap)
+        self.snap_margin = check_margin(snap_margin, "snap_margin")
         self.refine = _check_refine(refine, evaluator is not None)
         if isinstance(refine_top, bool) or not isinstance(refine_top, numbers.Integral):
             raise ValueError(f"refine_top: expected an integer >= 1, got {refine_top!r}")
@@ -434,8 +452,9 @@ class GraspSampler:
                 evaluator), ``refine_top``, ``occlusion_depth`` and ``occlusion_weight``
                 (defaults :data:`SHIPPED_OCCLUSION`; they act only when :meth:`sample` is
                 given the camera), ``reranker`` (default: the shipped one,
-                :data:`RERANKER_FILE`, with the evaluator; None turns it off) and
-                ``rerank_top`` (see the class).
+                :data:`RERANKER_FILE`, with the evaluator; None turns it off),
+                ``rerank_top``, ``snap`` (default True) and ``snap_margin`` (default
+                :data:`SHIPPED_SNAP`; see the class).
         """
         from cgs.models import load_model
         from cgs.sampling.antipodal import AntipodalSampler
@@ -450,6 +469,7 @@ class GraspSampler:
         options.setdefault("refine_rounds", SHIPPED_REFINE_ROUNDS)
         options.setdefault("occlusion_depth", SHIPPED_OCCLUSION["depth"])
         options.setdefault("occlusion_weight", SHIPPED_OCCLUSION["weight"])
+        options.setdefault("snap", True)
         if ev is not None and "reranker" not in options:
             options["reranker"] = pretrained_file(RERANKER_FILE)
         return cls(model, ev, **options)
@@ -467,7 +487,8 @@ class GraspSampler:
             options: ``collision_check``, ``collision_margin``, ``collision_min_points``,
                 ``refine``, ``refine_top`` (no refinement unless asked), ``occlusion_*``,
                 ``reranker`` (none unless given: the shipped one weighs the shipped
-                evaluator's scores) and ``rerank_top``.
+                evaluator's scores), ``rerank_top``, ``snap`` (off unless asked) and
+                ``snap_margin``.
 
         Raises:
             FileNotFoundError, cgs.models.CheckpointError: missing, garbage or wrong-kind files.
@@ -489,6 +510,20 @@ class GraspSampler:
             return points[pick], np.ones(n, bool)
         pick = rng.choice(len(points), size=n, replace=len(points) < n)
         return points[pick], mask[pick]
+
+    def _snap(
+        self, g: torch.Tensor, obstacles: np.ndarray, plane: Plane | None, centroid: np.ndarray
+    ) -> torch.Tensor:
+        """The grasps ``g`` (network frame: the input frame minus ``centroid``) snapped."""
+        from cgs.sampling.snap import snap_grasps
+
+        local_plane = None
+        if plane is not None:  # n . (p + c) + d = n . p + (d + n . c)
+            local_plane = Plane(plane.normal, float(plane.offset + plane.normal @ centroid))
+        res = snap_grasps(
+            g.double().numpy(), obstacles, local_plane, self.gripper, margin=self.snap_margin
+        )
+        return torch.from_numpy(res.poses.astype(np.float32))
 
     def sample(
         self,
@@ -568,6 +603,8 @@ class GraspSampler:
                 if self.mode == "vcgs":
                     feats = torch.from_numpy(net_mask.astype(np.float32))[:, None]
                 g = self.sampler.sample(x, feats, n, generator=torch.Generator().manual_seed(seed))
+                if self.snap and self.collision_check:
+                    g = self._snap(g, obs - centroid, support, centroid)
                 scores = np.zeros(n)
             ev_pts = None
             if self.evaluator is not None:

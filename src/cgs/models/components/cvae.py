@@ -20,7 +20,13 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from cgs.geometry import control_points, matrix_to_pose7, quaternion_to_matrix, rt_to_matrix
+from cgs.geometry import (
+    control_points,
+    get_gripper,
+    matrix_to_pose7,
+    quaternion_to_matrix,
+    rt_to_matrix,
+)
 from cgs.models.components.common import center_grasps, eval_mode, one_cloud, prepare_cloud
 from cgs.models.components.pointnet2 import (
     DEFAULT_FC_DIMS,
@@ -41,6 +47,7 @@ __all__ = [
     "control_point_l1",
     "elbo_terms",
     "encode_grasps",
+    "gripper_penetration",
     "kl_divergence",
     "prior_latents",
     "reparameterize",
@@ -166,6 +173,45 @@ def elbo_terms(
             mu.float().reshape(-1, latent), logvar.float().reshape(-1, latent)
         ).mean()
     return {"loss": recon + kl_weight * kl, "recon": recon, "kl": kl}
+
+
+def gripper_penetration(
+    grasps: torch.Tensor, points: torch.Tensor, gripper: str = "panda", margin: float = 0.0
+) -> torch.Tensor:
+    """How deep the cloud's points lie inside each open gripper's collision boxes.
+
+    A point inside a box (grown by ``margin``) adds its distance to the box's nearest face, so
+    the sum falls as the gripper moves out of the cloud and its gradient says which way; zero
+    for a grasp whose boxes hold none of the points (the CVAE's ``val/collides``: the share of
+    sampled grasps above zero).
+
+    Args:
+        grasps: (B, G, 4, 4) grasp poses, frame F.
+        points: (B, N, 3) the clouds, frame F.
+        gripper: gripper name (its boxes: :func:`cgs.geometry.get_gripper`).
+        margin: clearance, metres.
+
+    Returns:
+        (B, G) sums of depths, metres.
+    """
+    if grasps.ndim != 4 or grasps.shape[-2:] != (4, 4):
+        raise ValueError(f"grasps: expected (B, G, 4, 4), got {tuple(grasps.shape)}")
+    if points.ndim != 3 or points.shape[0] != grasps.shape[0] or points.shape[-1] != 3:
+        raise ValueError(
+            f"points: expected ({grasps.shape[0]}, N, 3) for those grasps, got {tuple(points.shape)}"
+        )
+    spec = get_gripper(gripper)
+    g = grasps.float()
+    rot, t = g[..., :3, :3], g[..., :3, 3]
+    # R^T (p - t) for every grasp and point: (B, G, N, 3).
+    local = torch.einsum("bgji,bgnj->bgni", rot, points.float()[:, None] - t[:, :, None])
+    total = local.new_zeros(local.shape[:2])
+    for box in spec.boxes:
+        lo = torch.as_tensor(box.min, dtype=local.dtype) - margin
+        hi = torch.as_tensor(box.max, dtype=local.dtype) + margin
+        depth = torch.minimum(local - lo, hi - local).amin(-1)  # > 0 inside
+        total = total + depth.clamp_min(0).sum(-1)
+    return total
 
 
 def prior_latents(

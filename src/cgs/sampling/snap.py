@@ -1,0 +1,151 @@
+"""Snap: each sampled grasp moved to the nearest free pose that closes on the observed points.
+
+A CVAE's grasps are blurred versions of the grasps it learned from: on target, pointed at the
+object, and off by a centimetre or so, which for a gripper whose open fingers clear a surface by
+millimetres means that most of them start with a finger or the palm inside the object (84 % of
+the shipped vcgs's raw grasps on the default benchmark set). :func:`snap_grasps` tries a small
+grid of shifts of each grasp along its own closing axis (x) and back along its approach axis
+(-z) and keeps the smallest shift (L1, metres) whose open gripper, grown by ``margin``, holds
+none of the observed points and stays above the support plane, and whose closing region (the
+space the fingers sweep) holds at least ``min_between`` of them; a grasp with no such shift is
+left where it was (it is still flagged by the collision check and ranked last). Orientations
+are not changed, so a grasp keeps the approach the sampler chose.
+
+On the validation objects of the default training store a random 10 of the shipped vcgs's raw
+grasps hold 13.6 % of the time in the shake test, and 35.4 % after the snap (margin 2 mm; 37.8 %
+with 3 mm, the shipped setting: ``experiments/grasp_quality/snap/``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cgs.geometry import GripperSpec, get_gripper
+from cgs.sampling.scene import (
+    Plane,
+    check_margin,
+    grasp_frame_chunks,
+    gripper_box_corners,
+    inside_boxes,
+)
+
+__all__ = ["SNAP_SHIFTS", "SnapResult", "snap_grasps", "snap_shifts"]
+
+
+def snap_shifts(
+    closing: float = 0.012,
+    closing_step: float = 0.004,
+    back: float = 0.02,
+    back_step: float = 0.005,
+) -> np.ndarray:
+    """(K, 3) shifts in the grasp frame: x from ``-closing`` to ``closing``, z from 0 back to
+    ``-back``, on grids of the given steps (metres); the unshifted pose first."""
+    xs = np.arange(-closing, closing + closing_step / 2, closing_step)
+    zs = -np.arange(0.0, back + back_step / 2, back_step)
+    grid = np.array([(x, 0.0, z) for z in zs for x in xs])
+    order = np.argsort(np.abs(grid).sum(axis=1), kind="stable")
+    return grid[order]
+
+
+SNAP_SHIFTS = snap_shifts()
+"""The shipped grid: 7 shifts along the closing axis (+-12 mm, 4 mm apart) times 5 back along the
+approach (0-20 mm, 5 mm apart), 35 poses per grasp (picked on the validation objects of the
+default training store: ``experiments/grasp_quality/snap/``)."""
+
+
+@dataclass(frozen=True)
+class SnapResult:
+    """What :func:`snap_grasps` did.
+
+    Attributes:
+        poses: (G, 4, 4) the grasps, moved where a free pose was found.
+        found: (G,) bool, a free pose that closes on the points was found (possibly unmoved).
+        shift: (G, 3) the shift applied, grasp frame, metres (0 where none was found).
+    """
+
+    poses: np.ndarray
+    found: np.ndarray
+    shift: np.ndarray
+
+    @property
+    def moved(self) -> np.ndarray:
+        """(G,) bool, the grasp was moved."""
+        return np.abs(self.shift).sum(axis=1) > 0
+
+
+def snap_grasps(
+    grasps: np.ndarray,
+    obstacles: np.ndarray,
+    plane: Plane | None = None,
+    gripper: str | GripperSpec = "panda",
+    margin: float = 0.003,
+    min_between: int = 3,
+    shifts: np.ndarray = SNAP_SHIFTS,
+) -> SnapResult:
+    """Move each grasp to the nearest of ``shifts`` that is free and closes on the points.
+
+    Args:
+        grasps: (G, 4, 4) poses, the cloud's frame.
+        obstacles: (M, 3) the observed points (the object's cloud, or the scene's without its
+            plane), same frame.
+        plane: the support plane, or None: the open gripper's box corners must stay ``margin``
+            above it.
+        gripper: gripper name or spec (its collision boxes, its closing region).
+        margin: clearance the boxes are grown by, metres (>= 0).
+        min_between: observed points the closing region must hold (>= 1).
+        shifts: (K, 3) candidate shifts, grasp frame, tried smallest L1 first (ties: in order).
+
+    Returns:
+        The :class:`SnapResult`.
+
+    Raises:
+        ValueError: grasps not (G, 4, 4), obstacles not (M, 3), a negative or non-numeric
+            margin, ``min_between`` not an integer >= 1, shifts not (K, 3) finite.
+    """
+    g = np.asarray(grasps, np.float64)
+    if g.ndim != 3 or g.shape[1:] != (4, 4):
+        raise ValueError(f"grasps: expected (G, 4, 4) poses, got {g.shape}")
+    obs = np.asarray(obstacles, np.float64)
+    if obs.ndim != 2 or obs.shape[1] != 3:
+        raise ValueError(f"obstacles: expected (M, 3) points, got {obs.shape}")
+    m = check_margin(margin, "snap_margin")
+    if isinstance(min_between, bool) or int(min_between) != min_between or min_between < 1:
+        raise ValueError(f"min_between: expected an integer >= 1, got {min_between!r}")
+    sh = np.asarray(shifts, np.float64)
+    if sh.ndim != 2 or sh.shape[1] != 3 or not len(sh) or not np.isfinite(sh).all():
+        raise ValueError(f"shifts: expected (K, 3) finite shifts, K >= 1, got {sh.shape}")
+    n = len(g)
+    if not n or not len(obs):
+        return SnapResult(g.copy(), np.zeros(n, bool), np.zeros((n, 3)))
+    spec = get_gripper(gripper)
+    fp = spec.box("finger_pos")
+    inner = float(fp.min[0])
+    half_y = float(fp.max[1]) + 0.005  # the closing region of cgs.sampling.rerank
+    z0, z1 = float(fp.min[2]), float(fp.max[2])
+    lo = np.array([b.min for b in spec.boxes], float) - m
+    hi = np.array([b.max for b in spec.boxes], float) + m
+    sh = sh[np.argsort(np.abs(sh).sum(axis=1), kind="stable")]
+    k = len(sh)
+    cand = np.repeat(g[:, None], k, axis=1)
+    cand[:, :, :3, 3] += np.einsum("gij,kj->gki", g[:, :3, :3], sh)
+    flat = cand.reshape(-1, 4, 4)
+    valid = np.zeros(len(flat), bool)
+    for a, x, y, z in grasp_frame_chunks(flat, obs, lo, hi):
+        inside = inside_boxes(x, y, z, lo, hi).any(axis=1)
+        region = (np.abs(x) < inner) & (np.abs(y) < half_y) & (z > z0) & (z < z1)
+        valid[a : a + len(x)] = ~inside & (region.sum(axis=1) >= min_between)
+    if plane is not None:
+        corners = gripper_box_corners(spec).reshape(-1, 3)
+        world = np.einsum("gij,cj->gci", flat[:, :3, :3], corners) + flat[:, None, :3, 3]
+        valid &= (plane.distance(world) >= m).all(axis=1)
+    valid = valid.reshape(n, k)
+    found = valid.any(axis=1)
+    first = valid.argmax(axis=1)  # the smallest valid shift (shifts are tried in order)
+    out = g.copy()
+    rows = np.flatnonzero(found)
+    out[rows] = cand[rows, first[rows]]
+    shift = np.zeros((n, 3))
+    shift[rows] = sh[first[rows]]
+    return SnapResult(out, found, shift)
