@@ -93,6 +93,50 @@ def test_snap_leaves_what_it_cannot_free_and_respects_the_plane() -> None:
     assert not gripper_collisions(res.poses, side, table, margin=0.003).any[0]
 
 
+def _between_count(poses: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Observed points in each pose's closing region (the fingers' sweep, 5 mm wider)."""
+    fp = get_gripper("panda").box("finger_pos")
+    local = np.einsum("gji,gnj->gni", poses[:, :3, :3], pts[None] - poses[:, None, :3, 3])
+    x, y, z = local[..., 0], local[..., 1], local[..., 2]
+    inner, half_y = float(fp.min[0]), float(fp.max[1]) + 0.005
+    return (
+        (np.abs(x) < inner) & (np.abs(y) < half_y) & (z > fp.min[2]) & (z < fp.max[2])
+    ).sum(axis=1)
+
+
+def test_snap_takes_the_first_valid_shift_of_a_brute_force_search() -> None:
+    # 60 grasps near the box's surface, roughly toward its centre: each shift of each grasp checked
+    # one by one with the collision check and a direct count of the points between the fingers.
+    pts = _box_cloud()
+    table = Plane.from_coefficients([0, 0, 1, 0.0])
+    rng = np.random.default_rng(3)
+    grasps = []
+    for i in range(60):
+        c = pts[i] + rng.uniform(-0.01, 0.01, 3)  # near the surface, approaching it
+        a = np.array([0.0, 0.0, 0.04]) - c + rng.normal(scale=0.02, size=3)
+        a /= np.linalg.norm(a)
+        x = np.cross(a, rng.normal(size=3))
+        x /= np.linalg.norm(x)
+        T = np.eye(4)
+        T[:3, :3] = np.stack([x, np.cross(a, x), a], axis=1)
+        T[:3, 3] = c - T[:3, :3] @ np.asarray(get_gripper("panda").center_point)
+        grasps.append(T)
+    g = np.stack(grasps)
+    res = snap_grasps(g, pts, table, margin=0.002)
+    expect_first = np.full(len(g), -1)
+    for k, s in enumerate(SNAP_SHIFTS):
+        moved = g.copy()
+        moved[:, :3, 3] += g[:, :3, :3] @ s
+        flags = gripper_collisions(moved, pts, table, margin=0.002)
+        ok = ~flags.cloud & ~flags.plane & (_between_count(moved, pts) >= 3)
+        expect_first[(expect_first < 0) & ok] = k
+    found = expect_first >= 0
+    assert 0.2 < found.mean() < 0.95 and res.moved.any()  # both paths, and moves, checked
+    np.testing.assert_array_equal(res.found, found)
+    np.testing.assert_allclose(res.shift[found], SNAP_SHIFTS[expect_first[found]])
+    np.testing.assert_allclose(res.poses[~found], g[~found])
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [

@@ -12,8 +12,12 @@ left where it was (it is still flagged by the collision check and ranked last). 
 are not changed, so a grasp keeps the approach the sampler chose.
 
 On the validation objects of the default training store a random 10 of the shipped vcgs's raw
-grasps hold 13.6 % of the time in the shake test, and 35.4 % after the snap (margin 2 mm; 37.8 %
-with 3 mm, the shipped setting: ``experiments/grasp_quality/snap/``).
+grasps hold 12.2 % of the time in the shake test, and 37.4 % after the snap (margin 3 mm, the
+shipped setting; 2-4 mm all within a point: ``experiments/grasp_quality/snap/``).
+
+The points are brought into each grasp's frame once; a shift there is a subtraction, a grasp
+leaves the search at its first valid shift, and only the points inside the boxes' bounds swept
+over all shifts take part (about 40 ms per 100 grasps of a 1024-point cloud).
 """
 
 from __future__ import annotations
@@ -127,25 +131,63 @@ def snap_grasps(
     lo = np.array([b.min for b in spec.boxes], float) - m
     hi = np.array([b.max for b in spec.boxes], float) + m
     sh = sh[np.argsort(np.abs(sh).sum(axis=1), kind="stable")]
-    k = len(sh)
-    cand = np.repeat(g[:, None], k, axis=1)
-    cand[:, :, :3, 3] += np.einsum("gij,kj->gki", g[:, :3, :3], sh)
-    flat = cand.reshape(-1, 4, 4)
-    valid = np.zeros(len(flat), bool)
-    for a, x, y, z in grasp_frame_chunks(flat, obs, lo, hi):
-        inside = inside_boxes(x, y, z, lo, hi).any(axis=1)
-        region = (np.abs(x) < inner) & (np.abs(y) < half_y) & (z > z0) & (z < z1)
-        valid[a : a + len(x)] = ~inside & (region.sum(axis=1) >= min_between)
+    plane_ok = np.ones((n, len(sh)), bool)
     if plane is not None:
+        # The box corners of every shifted pose: R (c + s) + t, the shift in the grasp frame.
         corners = gripper_box_corners(spec).reshape(-1, 3)
-        world = np.einsum("gij,cj->gci", flat[:, :3, :3], corners) + flat[:, None, :3, 3]
-        valid &= (plane.distance(world) >= m).all(axis=1)
-    valid = valid.reshape(n, k)
-    found = valid.any(axis=1)
-    first = valid.argmax(axis=1)  # the smallest valid shift (shifts are tried in order)
+        cs = corners[None] + sh[:, None]  # (K, C, 3)
+        world = np.einsum("gij,kcj->gkci", g[:, :3, :3], cs) + g[:, None, None, :3, 3]
+        plane_ok = (plane.distance(world.reshape(-1, 3)).reshape(n, len(sh), -1) >= m).all(-1)
+    first = np.full(n, -1)
+    reach = float(np.abs(sh).max(axis=0).sum())  # how far a shift moves the boxes at most
+    for a, x, y, z in grasp_frame_chunks(g, obs, lo, hi, reach=reach):
+        # Shifting the pose by s (grasp frame) moves every point by -s in that frame, so the
+        # points are transformed once per grasp and each shift is a subtraction; a grasp leaves
+        # the loop at its first (smallest) valid shift.
+        x, y, z = _near_points(x, y, z, lo, hi, sh)
+        # A grasp whose closing region, swept over every shift, holds too few points can
+        # never close on them: it is not tried.
+        swept = (
+            (np.abs(x) < inner + np.abs(sh[:, 0]).max())
+            & (np.abs(y) < half_y)
+            & (z > z0 + sh[:, 2].min())
+            & (z < z1 + sh[:, 2].max())
+        )
+        todo = np.flatnonzero(swept.sum(axis=1) >= min_between)
+        for k, (sx, _, sz) in enumerate(sh):
+            rows = todo[plane_ok[a + todo, k]]
+            if len(rows):
+                xs, ys, zs = x[rows] - sx, y[rows], z[rows] - sz
+                inside = inside_boxes(xs, ys, zs, lo, hi).any(axis=1)
+                between = (np.abs(xs) < inner) & (np.abs(ys) < half_y) & (zs > z0) & (zs < z1)
+                ok = rows[~inside & (between.sum(axis=1) >= min_between)]
+                first[a + ok] = k
+                todo = np.setdiff1d(todo, ok, assume_unique=True)
+            if not len(todo):
+                break
+    found = first >= 0
     out = g.copy()
     rows = np.flatnonzero(found)
-    out[rows] = cand[rows, first[rows]]
     shift = np.zeros((n, 3))
     shift[rows] = sh[first[rows]]
+    out[rows, :3, 3] += np.einsum("gij,gj->gi", g[rows, :3, :3], shift[rows])
     return SnapResult(out, found, shift)
+
+
+def _near_points(
+    x: np.ndarray, y: np.ndarray, z: np.ndarray, lo: np.ndarray, hi: np.ndarray, sh: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each grasp's points (grasp frame, (g, n) per coordinate) cut to those inside the boxes'
+    bounds swept over every shift, packed to the left of (g, p) arrays, p the most any grasp has;
+    the padding lies far outside every box (a point outside the swept bounds is in no box and in
+    no closing region at any shift)."""
+    blo = lo.min(axis=0) + sh.min(axis=0)
+    bhi = hi.max(axis=0) + sh.max(axis=0)
+    near = (
+        (x >= blo[0]) & (x <= bhi[0]) & (y >= blo[1]) & (y <= bhi[1]) & (z >= blo[2]) & (z <= bhi[2])
+    )
+    p = int(near.sum(axis=1).max()) if near.size else 0
+    order = np.argsort(~near, axis=1, kind="stable")[:, :p]
+    keep = np.take_along_axis(near, order, axis=1)
+    far = float(np.abs(bhi).max() + np.abs(blo).max() + 1.0)
+    return tuple(np.where(keep, np.take_along_axis(c, order, axis=1), far) for c in (x, y, z))  # type: ignore[return-value]
