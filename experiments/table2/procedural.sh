@@ -52,11 +52,13 @@ bench before sampler=vcgs sampler.checkpoint="$OLD/vcgs.ckpt" sampler.evaluator=
 # The shipped weights on the previous default set (all of its 419 areas), with and without the
 # re-ranker.
 bench builtin14 benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 benchmark.random_k=0
+bench builtin14_nosnap benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 \
+  benchmark.random_k=0 sampler.snap=false
 bench builtin14_norerank benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 \
   benchmark.random_k=0 sampler.rerank=false
 if [ -z "${PAIRS_ONLY:-}" ]; then
   for d in shipped nosnap norerank noocclusion collision collision_nosnap before builtin14 \
-      builtin14_norerank; do
+      builtin14_nosnap builtin14_norerank; do
     "$PY" -m cgs.report "$RUNS/$d" --out "$RUNS/$d"
   done
 fi
@@ -83,6 +85,9 @@ done
   pair $RUNS/shipped/vcgs_$B100 $RUNS/nosnap/vcgs_$B100
   pair $RUNS/shipped/graspnet_$B100 $RUNS/nosnap/graspnet_$B100
   pair $RUNS/shipped/graspnet_tai_$B100 $RUNS/nosnap/graspnet_tai_$B100
+  pair $RUNS/collision/vcgs_$B100 $RUNS/collision_nosnap/vcgs_$B100
+  pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14_nosnap/vcgs_$B100
+  pair $RUNS/builtin14/graspnet_$B100 $RUNS/builtin14_nosnap/graspnet_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_$B100
   pair $RUNS/nosnap/vcgs_$B100 $RUNS/nosnap/graspnet_$B100
   pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14/graspnet_$B100

@@ -115,14 +115,14 @@ hydra:
     task:
     - progress=false
     - benchmark_set=builtin14
-    - sampler=graspnet
+    - sampler=vcgs,graspnet
     - mode=constrained
     - budget=100
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.random_k=0,benchmark_set=builtin14,budget=100,mode=constrained,progress=false,sampler=graspnet
+    override_dirname: benchmark.random_k=0,benchmark_set=builtin14,budget=100,mode=constrained,progress=false,sampler=vcgs,graspnet
     id: ???
     num: ???
     config_name: benchmark
@@ -152,7 +152,7 @@ hydra:
       debug: null
       experiment: null
       sim: paper
-      sampler: graspnet
+      sampler: vcgs
       benchmark_set: builtin14
       benchmark: default
       hydra/env: default
@@ -198,7 +198,7 @@ benchmark_set:
     test_fraction: 0.99
 sampler:
   _target_: cgs.evaluation.samplers.LearnedSampler
-  name: graspnet
+  name: vcgs
   checkpoint: null
   evaluator: null
   collision_check: true
@@ -208,6 +208,7 @@ sampler:
   occlusion_weight: 8.0
   occlusion_in_refinement: true
   rerank: true
+  snap: true
 sim:
   name: paper
   timestep: 0.002

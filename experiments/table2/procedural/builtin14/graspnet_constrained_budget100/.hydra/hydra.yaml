@@ -123,8 +123,8 @@ hydra:
     name: benchmark
     chdir: null
     override_dirname: benchmark.random_k=0,benchmark_set=builtin14,budget=100,mode=constrained,progress=False,sampler=graspnet
-    id: '0'
-    num: 0
+    id: '1'
+    num: 1
     config_name: benchmark
     env_set: {}
     env_copy: []

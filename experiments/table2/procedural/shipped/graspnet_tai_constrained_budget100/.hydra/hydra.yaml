@@ -123,8 +123,8 @@ hydra:
     name: benchmark
     chdir: null
     override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=100,mode=constrained,progress=False,sampler=graspnet_tai
-    id: '0'
-    num: 0
+    id: '2'
+    num: 2
     config_name: benchmark
     env_set: {}
     env_copy: []

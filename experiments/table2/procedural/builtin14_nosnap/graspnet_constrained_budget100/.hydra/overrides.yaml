@@ -1,0 +1,6 @@
+- progress=False
+- benchmark_set=builtin14
+- sampler=graspnet
+- mode=constrained
+- budget=100
+- benchmark.random_k=0
