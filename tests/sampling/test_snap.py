@@ -99,12 +99,16 @@ def _between_count(poses: np.ndarray, pts: np.ndarray) -> np.ndarray:
     local = np.einsum("gji,gnj->gni", poses[:, :3, :3], pts[None] - poses[:, None, :3, 3])
     x, y, z = local[..., 0], local[..., 1], local[..., 2]
     inner, half_y = float(fp.min[0]), float(fp.max[1]) + 0.005
-    return (
-        (np.abs(x) < inner) & (np.abs(y) < half_y) & (z > fp.min[2]) & (z < fp.max[2])
-    ).sum(axis=1)
+    return ((np.abs(x) < inner) & (np.abs(y) < half_y) & (z > fp.min[2]) & (z < fp.max[2])).sum(
+        axis=1
+    )
 
 
-def test_snap_takes_the_first_valid_shift_of_a_brute_force_search() -> None:
+IRREGULAR = np.vstack([SNAP_SHIFTS[:30], [[0.002, 0.001, -0.003]]])  # not a grid: the loop
+
+
+@pytest.mark.parametrize("shifts", [SNAP_SHIFTS, IRREGULAR], ids=["grid", "irregular"])
+def test_snap_takes_the_first_valid_shift_of_a_brute_force_search(shifts: np.ndarray) -> None:
     # 60 grasps near the box's surface, roughly toward its centre: each shift of each grasp checked
     # one by one with the collision check and a direct count of the points between the fingers.
     pts = _box_cloud()
@@ -122,9 +126,10 @@ def test_snap_takes_the_first_valid_shift_of_a_brute_force_search() -> None:
         T[:3, 3] = c - T[:3, :3] @ np.asarray(get_gripper("panda").center_point)
         grasps.append(T)
     g = np.stack(grasps)
-    res = snap_grasps(g, pts, table, margin=0.002)
+    res = snap_grasps(g, pts, table, margin=0.002, shifts=shifts)
+    order = shifts[np.argsort(np.abs(shifts).sum(axis=1), kind="stable")]
     expect_first = np.full(len(g), -1)
-    for k, s in enumerate(SNAP_SHIFTS):
+    for k, s in enumerate(order):
         moved = g.copy()
         moved[:, :3, 3] += g[:, :3, :3] @ s
         flags = gripper_collisions(moved, pts, table, margin=0.002)
@@ -133,7 +138,7 @@ def test_snap_takes_the_first_valid_shift_of_a_brute_force_search() -> None:
     found = expect_first >= 0
     assert 0.2 < found.mean() < 0.95 and res.moved.any()  # both paths, and moves, checked
     np.testing.assert_array_equal(res.found, found)
-    np.testing.assert_allclose(res.shift[found], SNAP_SHIFTS[expect_first[found]])
+    np.testing.assert_allclose(res.shift[found], order[expect_first[found]])
     np.testing.assert_allclose(res.poses[~found], g[~found])
 
 

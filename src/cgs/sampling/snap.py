@@ -139,11 +139,17 @@ def snap_grasps(
         world = np.einsum("gij,kcj->gkci", g[:, :3, :3], cs) + g[:, None, None, :3, 3]
         plane_ok = (plane.distance(world.reshape(-1, 3)).reshape(n, len(sh), -1) >= m).all(-1)
     first = np.full(n, -1)
+    grid = _as_grid(sh)
     reach = float(np.abs(sh).max(axis=0).sum())  # how far a shift moves the boxes at most
     for a, x, y, z in grasp_frame_chunks(g, obs, lo, hi, reach=reach):
         # Shifting the pose by s (grasp frame) moves every point by -s in that frame, so the
         # points are transformed once per grasp and each shift is a subtraction; a grasp leaves
         # the loop at its first (smallest) valid shift.
+        if grid is not None:
+            ok = _grid_valid(x, y, z, lo, hi, (inner, half_y, z0, z1), grid, min_between)
+            ok &= plane_ok[a : a + len(x)]
+            first[a : a + len(x)] = np.where(ok.any(axis=1), ok.argmax(axis=1), -1)
+            continue
         x, y, z = _near_points(x, y, z, lo, hi, sh)
         # A grasp whose closing region, swept over every shift, holds too few points can
         # never close on them: it is not tried.
@@ -184,10 +190,86 @@ def _near_points(
     blo = lo.min(axis=0) + sh.min(axis=0)
     bhi = hi.max(axis=0) + sh.max(axis=0)
     near = (
-        (x >= blo[0]) & (x <= bhi[0]) & (y >= blo[1]) & (y <= bhi[1]) & (z >= blo[2]) & (z <= bhi[2])
+        (x >= blo[0])
+        & (x <= bhi[0])
+        & (y >= blo[1])
+        & (y <= bhi[1])
+        & (z >= blo[2])
+        & (z <= bhi[2])
     )
     p = int(near.sum(axis=1).max()) if near.size else 0
     order = np.argsort(~near, axis=1, kind="stable")[:, :p]
     keep = np.take_along_axis(near, order, axis=1)
     far = float(np.abs(bhi).max() + np.abs(blo).max() + 1.0)
     return tuple(np.where(keep, np.take_along_axis(c, order, axis=1), far) for c in (x, y, z))  # type: ignore[return-value]
+
+
+def _as_grid(sh: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """``(xs, zs, ix, iz)`` when the shifts are every pair of some closing offsets ``xs`` and
+    approach offsets ``zs`` (y = 0), shift k being ``(xs[ix[k]], 0, zs[iz[k]])``; else None."""
+    xs, ix = np.unique(sh[:, 0], return_inverse=True)
+    zs, iz = np.unique(sh[:, 2], return_inverse=True)
+    pairs = len(np.unique(ix * len(zs) + iz))
+    if np.any(sh[:, 1] != 0) or pairs != len(sh) or len(sh) != len(xs) * len(zs):
+        return None
+    return xs, zs, ix, iz
+
+
+def _grid_valid(
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    region: tuple[float, float, float, float],
+    grid: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    min_between: int,
+) -> np.ndarray:
+    """(g, K) bool: shift k of each grasp leaves every point (grasp frame, (g, n) per
+    coordinate) out of the boxes ``lo``-``hi`` and ``min_between`` of them in the closing
+    ``region`` (inner x, half y, z0, z1), for shifts on a grid (:func:`_as_grid`).
+
+    A point lies in box b at shift (sx, sz) when ``x - hi_x <= sx <= x - lo_x``, the same for z,
+    and ``lo_y <= y <= hi_y``: a rectangle of grid cells, found by binary search. The rectangles
+    of all points and boxes are summed on a 2-D difference array per grasp, so every shift is
+    tested at the cost of one: each point is looked at once per box, not once per box and shift.
+    """
+    xs, zs, ix, iz = grid
+    g = len(x)
+    nx, nz = len(xs), len(zs)
+    cells = (nx + 1) * (nz + 1)
+    # Only points inside the boxes' bounds swept over the grid can count: flattened once.
+    blo = lo.min(axis=0) + np.array([xs[0], 0.0, zs[0]])
+    bhi = hi.max(axis=0) + np.array([xs[-1], 0.0, zs[-1]])
+    near = (x >= blo[0]) & (x <= bhi[0]) & (y >= blo[1]) & (y <= bhi[1])
+    near &= (z >= blo[2]) & (z <= bhi[2])
+    r = np.nonzero(near)[0] * cells
+    x, y, z = x[near], y[near], z[near]
+
+    def cover(sel: np.ndarray, xlo: float, xhi: float, zlo: float, zhi: float, closed: bool):
+        """(g, nx, nz): how many of the points ``sel`` have the cell's shift inside
+        [x - xhi, x - xlo] x [z - zhi, z - zlo] (open intervals unless ``closed``)."""
+        side = ("left", "right") if closed else ("right", "left")
+        xv, zv, rv = x[sel], z[sel], r[sel]
+        i0 = np.searchsorted(xs, xv - xhi, side[0])
+        i1 = np.searchsorted(xs, xv - xlo, side[1])
+        j0 = np.searchsorted(zs, zv - zhi, side[0])
+        j1 = np.searchsorted(zs, zv - zlo, side[1])
+        keep = (i0 < i1) & (j0 < j1)
+        rv, i0, i1, j0, j1 = rv[keep], i0[keep], i1[keep], j0[keep], j1[keep]
+        w = nz + 1
+        idx = np.concatenate(
+            [rv + i0 * w + j0, rv + i1 * w + j1, rv + i0 * w + j1, rv + i1 * w + j0]
+        )
+        wts = np.repeat([1.0, 1.0, -1.0, -1.0], len(rv))
+        d = np.bincount(idx, wts, minlength=g * cells).reshape(g, nx + 1, nz + 1)
+        return d.cumsum(axis=1).cumsum(axis=2)[:, :nx, :nz]
+
+    blocked = np.zeros((g, nx, nz))
+    for b in range(len(lo)):
+        sel = (y >= lo[b, 1]) & (y <= hi[b, 1])
+        blocked += cover(sel, lo[b, 0], hi[b, 0], lo[b, 2], hi[b, 2], True)
+    inner, half_y, z0, z1 = region
+    between = cover(np.abs(y) < half_y, -inner, inner, z0, z1, False)
+    ok = (blocked < 0.5) & (between > min_between - 0.5)
+    return ok[:, ix, iz]
