@@ -9,7 +9,7 @@ SAMPLERS ?= vcgs,graspnet,graspnet_tai,antipodal,antipodal_free,oracle
 BUDGETS ?= 100,500,5000,10000
 MODES ?= constrained,unconstrained
 TABLE3_SAMPLERS ?= vcgs,graspnet,graspnet_tai,antipodal
-TABLE3_COMPARE ?= vcgs+refine5+rerank graspnet+refine5+rerank
+TABLE3_COMPARE ?= vcgs+snap+refine5+rerank graspnet+snap+refine5+rerank
 TABLE3_ARGS ?=
 # glibc's default allocator makes large torch batches 2-4x slower on small CPUs (page faults).
 export MALLOC_MMAP_MAX_ = 0

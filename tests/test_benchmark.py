@@ -221,8 +221,9 @@ def test_checkpoint_sampler_runs_the_table(
         f"sampler.evaluator={untrained_checkpoints['evaluator']}",
     )
     assert m["n_targets"] == 4 and 0 <= m["kept_ratio"]["value"] <= 1
-    # as shipped: collision-aware ranking, 5 refinement steps, the re-ranker
-    assert m["model"] == "vcgs+refine5+rerank"
+    # as shipped: raw grasps snapped free, collision-aware ranking, 5 refinement steps, the
+    # re-ranker
+    assert m["model"] == "vcgs+snap+refine5+rerank"
     rows = list(csv.DictReader((tmp_path / "o" / "per_target.csv").open()))
     # The top-k are free whenever enough kept grasps are.
     for r in rows:
@@ -250,7 +251,7 @@ def test_checkpoint_sampler_runs_the_table(
         "benchmark.split=all",
         f"sampler.checkpoint={untrained_checkpoints['vcgs']}",
     )
-    assert raw["model"] == "vcgs"
+    assert raw["model"] == "vcgs+snap"  # snapped as configured, unrefined
     with pytest.raises(ValueError, match=r"expected a tai checkpoint for sampler=graspnet_tai"):
         _run(
             tiny_store,

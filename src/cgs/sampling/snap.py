@@ -15,9 +15,10 @@ On the validation objects of the default training store a random 10 of the shipp
 grasps hold 12.2 % of the time in the shake test, and 37.4 % after the snap (margin 3 mm, the
 shipped setting; 2-4 mm all within a point: ``experiments/grasp_quality/snap/``).
 
-The points are brought into each grasp's frame once; a shift there is a subtraction, a grasp
-leaves the search at its first valid shift, and only the points inside the boxes' bounds swept
-over all shifts take part (about 40 ms per 100 grasps of a 1024-point cloud).
+The points are brought into each grasp's frame once, where a shift is a subtraction; on the
+shipped grid every point's blocked shifts form a rectangle of the grid, so all 35 shifts are
+tested at about the cost of one (36 ms per 100 grasps of a 1024-point cloud and 0.28 s per
+1000 on this project's 2-core host: ``experiments/models/latency_snap.txt``).
 """
 
 from __future__ import annotations
