@@ -1,0 +1,4 @@
+- benchmark=table3
+- sampler=antipodal
+- mode=constrained
+- progress=False

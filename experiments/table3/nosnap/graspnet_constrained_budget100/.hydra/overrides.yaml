@@ -1,0 +1,4 @@
+- benchmark=table3
+- sampler=graspnet
+- mode=constrained
+- progress=False

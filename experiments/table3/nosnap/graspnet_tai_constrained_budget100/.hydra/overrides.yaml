@@ -1,0 +1,4 @@
+- benchmark=table3
+- sampler=graspnet_tai
+- mode=constrained
+- progress=False

@@ -1,0 +1,4 @@
+- benchmark=table3
+- sampler=vcgs
+- mode=constrained
+- progress=False
