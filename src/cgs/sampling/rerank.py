@@ -43,6 +43,8 @@ import numpy as np
 from cgs.geometry import GripperSpec, get_gripper
 from cgs.sampling.scene import (
     SeenSurface,
+    box_bounds,
+    closing_region,
     grasp_frame_chunks,
     gripper_volume_points,
     inside_boxes,
@@ -87,12 +89,6 @@ SCORE_CLIP = 1e-4
 """Scores are clipped to [SCORE_CLIP, 1 - SCORE_CLIP] before the logit."""
 
 
-def _boxes(spec: GripperSpec) -> tuple[np.ndarray, np.ndarray]:
-    lo = np.array([b.min for b in spec.boxes], float)
-    hi = np.array([b.max for b in spec.boxes], float)
-    return lo, hi
-
-
 def grasp_features(
     grasps: np.ndarray,
     scores: np.ndarray,
@@ -130,11 +126,8 @@ def grasp_features(
     out[:, col["collides"]] = c
     if not n:
         return out
-    fp = next(b for b in spec.boxes if b.link == "finger_pos")
-    inner = float(fp.min[0])  # the inner face of the open finger, along the closing axis
-    half_y = float(fp.max[1]) + 0.005
-    z0, z1 = float(fp.min[2]), float(fp.max[2])
-    lo, hi = _boxes(spec)
+    inner, half_y, z0, z1 = closing_region(spec)  # inner: the open finger's inner face
+    lo, hi = box_bounds(spec)
     between = np.zeros(n)
     width = np.zeros(n)
     off = np.ones(n)

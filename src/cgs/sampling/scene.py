@@ -146,6 +146,23 @@ def fit_plane(
     return Plane(normal, offset, inliers)
 
 
+def box_bounds(spec: GripperSpec, margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(B, 3) lower and upper corners of the open gripper's collision boxes, grasp frame, each
+    grown by ``margin``."""
+    lo = np.array([b.min for b in spec.boxes], float) - margin
+    hi = np.array([b.max for b in spec.boxes], float) + margin
+    return lo, hi
+
+
+def closing_region(spec: GripperSpec) -> tuple[float, float, float, float]:
+    """The space the open fingers sweep as they close, grasp frame: ``(inner, half_y, z0,
+    z1)``, a point being in it when ``|x| < inner`` (the open finger's inner face),
+    ``|y| < half_y`` (the finger's half width + 5 mm) and ``z0 < z < z1`` (the finger's
+    length)."""
+    fp = spec.box("finger_pos")
+    return float(fp.min[0]), float(fp.max[1]) + 0.005, float(fp.min[2]), float(fp.max[2])
+
+
 def gripper_box_corners(gripper: str | GripperSpec = "panda") -> np.ndarray:
     """(B, 8, 3) corners of the open gripper's collision boxes, grasp frame."""
     spec = get_gripper(gripper)
@@ -403,8 +420,7 @@ def gripper_collisions(
         on_plane = np.asarray((plane.distance(world) < margin).any(axis=1))
     counts = np.zeros(n, dtype=np.int64)
     if len(obs) and n:
-        lo = np.array([b.min for b in spec.boxes], float) - margin  # (B, 3)
-        hi = np.array([b.max for b in spec.boxes], float) + margin
+        lo, hi = box_bounds(spec, margin)  # (B, 3)
         for s, x, y, z in grasp_frame_chunks(g, obs, lo, hi):
             counts[s : s + len(x)] = inside_boxes(x, y, z, lo, hi).sum(axis=1)
     share = np.zeros(n)

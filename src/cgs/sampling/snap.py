@@ -30,7 +30,9 @@ import numpy as np
 from cgs.geometry import GripperSpec, get_gripper
 from cgs.sampling.scene import (
     Plane,
+    box_bounds,
     check_margin,
+    closing_region,
     grasp_frame_chunks,
     gripper_box_corners,
     inside_boxes,
@@ -125,12 +127,8 @@ def snap_grasps(
     if not n or not len(obs):
         return SnapResult(g.copy(), np.zeros(n, bool), np.zeros((n, 3)))
     spec = get_gripper(gripper)
-    fp = spec.box("finger_pos")
-    inner = float(fp.min[0])
-    half_y = float(fp.max[1]) + 0.005  # the closing region of cgs.sampling.rerank
-    z0, z1 = float(fp.min[2]), float(fp.max[2])
-    lo = np.array([b.min for b in spec.boxes], float) - m
-    hi = np.array([b.max for b in spec.boxes], float) + m
+    inner, half_y, z0, z1 = closing_region(spec)  # the re-ranker's closing region too
+    lo, hi = box_bounds(spec, m)
     sh = sh[np.argsort(np.abs(sh).sum(axis=1), kind="stable")]
     plane_ok = np.ones((n, len(sh)), bool)
     if plane is not None:
