@@ -229,6 +229,14 @@ def test_checkpoint_sampler_runs_the_table(
     for r in rows:
         free_executed = int(r["executed"]) - int(r["executed_flagged"])
         assert free_executed == min(int(r["executed"]), int(r["kept_free"]))
+        # The snapped ones are counted among the executed, their successes among the successes.
+        assert 0 <= int(r["executed_snapped"]) <= int(r["executed"])
+        assert (
+            0 <= int(r["successes_snapped"]) <= min(int(r["successes"]), int(r["executed_snapped"]))
+        )
+    top = m["snapped"]["top"]
+    assert top["executed"] == m["n_executed"]
+    assert top["snapped"] == sum(int(r["executed_snapped"]) for r in rows)
     # The paper's ranking (the evaluator alone) and refinement are config switches, named apart.
     paper = _run(
         tiny_store,

@@ -75,6 +75,9 @@ def test_depth_image_to_pose_list(camera_files: dict[str, Path], tmp_path: Path)
     re = np.isfinite(z["rerank_probability"])
     assert re.any()
     np.testing.assert_allclose(scores[re], 1.0 + z["rerank_probability"][re])
+    # The snap's flag comes through cgs.sample's rounds too: the shipped vcgs snaps.
+    assert [g["snapped"] for g in doc["grasps"]] == z["snapped"].tolist()
+    assert 0 < summary["snapped"] == int(z["snapped"].sum()) <= 300
 
     # The flags are what they say: recompute on-target from the inputs.
     pts, pixels = depth_to_cloud(depth, intr)

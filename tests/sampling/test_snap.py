@@ -187,11 +187,17 @@ def test_grasp_sampler_snaps_before_scoring(monkeypatch: pytest.MonkeyPatch) -> 
     # Every grasp the snap found a pose for is free; the others are as sampled.
     assert not snapped.collides[ref.found].any()
     np.testing.assert_array_equal(snapped.collides[~ref.found], plain.collides[~ref.found])
+    # Grasps says which ones the snap moved, and keeps it through ranking.
+    np.testing.assert_array_equal(snapped.snapped, ref.moved)
+    assert 0 < snapped.snapped.sum() < 40 and not plain.snapped.any()
+    best = snapped.order()[:10]
+    np.testing.assert_array_equal(snapped.top(10).snapped, ref.moved[best])
     # Off with the collision check (the paper's protocol): the grasps as sampled.
     paper = cgs.GraspSampler(model, snap=True, collision_check=False).sample(
         pts, mask, n=40, seed=1
     )
     np.testing.assert_allclose(paper.poses, plain.poses)
+    assert not paper.snapped.any()
     with pytest.raises(ValueError, match="snap_margin"):
         cgs.GraspSampler(model, snap=True, snap_margin=-1.0)
     with pytest.raises(ValueError, match="snap"):

@@ -113,8 +113,10 @@ def _table2_target(
     chosen = pool.top(bench.top_k)
     rng = np.random.default_rng(seed)
     n_rand = min(bench.random_k, len(pool.grasps))
-    rand = pool.grasps[rng.choice(len(pool.grasps), n_rand, replace=False)]
+    pick = rng.choice(len(pool.grasps), n_rand, replace=False)
+    rand = pool.grasps[pick]
     assert pool.collides is not None and chosen.collides is not None
+    assert pool.snapped is not None and chosen.snapped is not None
     row = _row(t, mode)
     row.update(
         sampled=len(res.grasps),
@@ -122,12 +124,15 @@ def _table2_target(
         kept_free=int((~pool.collides).sum()),
         executed=len(chosen.grasps),
         executed_flagged=int(chosen.collides.sum()),
+        executed_snapped=int(chosen.snapped.sum()),
+        executed_random_snapped=int(pool.snapped[pick].sum()),
         successes=0,
         executed_random=n_rand,
         successes_random=0,
         seconds=seconds,
     )
     row["_n_top"] = len(chosen.grasps)
+    row["_snapped"] = np.concatenate([chosen.snapped, pool.snapped[pick]])
     _match(row, pool.grasps, t, bench)
     return row, np.concatenate([chosen.grasps, rand])
 
@@ -252,8 +257,11 @@ def run_protocol(
             offset += len(g)
             if bench.protocol == "table2":
                 n_top = row.pop("_n_top")
+                snapped = row.pop("_snapped")
                 row["successes"] = int(s[:n_top].sum())
                 row["successes_random"] = int(s[n_top:].sum())
+                row["successes_snapped"] = int(s[:n_top][snapped[:n_top]].sum())
+                row["successes_random_snapped"] = int(s[n_top:][snapped[n_top:]].sum())
                 for out in Outcome:
                     row[f"outcome_{out.name.lower()}"] = int((o[:n_top] == out).sum())
                 row[f"outcome_{TABLE_COLLISION}"] = int((o[:n_top] == -1).sum())
@@ -269,6 +277,28 @@ def run_protocol(
         rows.extend(obj_rows)
     bar.close()
     return rows
+
+
+def _snapped(rows: Rows) -> dict[str, Any]:
+    """The executed grasps the sampler's snap had moved (:mod:`cgs.sampling.snap`) against
+    the others: counts and pooled success, top-k and random-k apart."""
+
+    def rate(k: int, n: int) -> float:
+        return k / n if n else float("nan")
+
+    out: dict[str, Any] = {}
+    for kind, suffix in (("top", ""), ("random", "_random")):
+        n_all = int(sum(r.get(f"executed{suffix}", 0) for r in rows))
+        k_all = int(sum(r.get(f"successes{suffix}", 0) for r in rows))
+        n_s = int(sum(r.get(f"executed{suffix}_snapped", 0) for r in rows))
+        k_s = int(sum(r.get(f"successes{suffix}_snapped", 0) for r in rows))
+        out[kind] = {
+            "executed": n_all,
+            "snapped": n_s,
+            "success_snapped": rate(k_s, n_s),
+            "success_not_snapped": rate(k_all - k_s, n_all - n_s),
+        }
+    return out
 
 
 def _outcomes(rows: Rows) -> dict[str, Any]:
@@ -340,6 +370,7 @@ def summarize(rows: Rows, bench: BenchmarkConfig) -> dict[str, Any]:
                 rows, "successes_random", "executed_random", b, seed=4
             )
         m["executed_flagged"] = int(sum(r.get("executed_flagged", 0) for r in rows))
+        m["snapped"] = _snapped(rows)
     else:
         k = int(sum(r["successes"] for r in rows))
         m["success_rate"] = {

@@ -219,7 +219,7 @@ class LearnedSampler:
             obstacles=obstacles,
             viewpoint=viewpoint,
         )
-        return SampleResult(g.poses, g.ranking_scores, g.collides, g.rerank_probability)
+        return SampleResult(g.poses, g.ranking_scores, g.collides, g.rerank_probability, g.snapped)
 
 
 def prepare_sampler(sampler: Any) -> Any:
@@ -245,8 +245,12 @@ def as_result(res: Any) -> SampleResult:
             f"sampler: expected a result with grasps or poses, got {type(res).__name__}"
         )
     collides = getattr(res, "collides", None)
+    rerank = getattr(res, "rerank_probability", None)
+    snapped = getattr(res, "snapped", None)
     return SampleResult(
         np.asarray(poses, np.float64),
         np.asarray(res.scores, np.float64),
         None if collides is None else np.asarray(collides, bool),
+        None if rerank is None else np.asarray(rerank, np.float64),
+        None if snapped is None else np.asarray(snapped, bool),
     )

@@ -134,6 +134,8 @@ class Grasps:
         rerank_probability: (n,) float64, the re-ranker's probability that the grasp holds,
             for the ``rerank_top`` best grasps on the target area; NaN for the others and
             without a re-ranker (:mod:`cgs.sampling.rerank`).
+        snapped: (n,) bool, the snap moved the raw grasp to a free pose before it was scored
+            (:mod:`cgs.sampling.snap`; all False when the sampler does not snap).
     """
 
     poses: np.ndarray
@@ -147,9 +149,12 @@ class Grasps:
     occluded_share: np.ndarray | None = None
     occlusion_weight: float = 0.0
     rerank_probability: np.ndarray | None = None
+    snapped: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.poses)
+        if self.snapped is None:
+            self.snapped = np.zeros(n, bool)
         if self.occluded_share is None:
             self.occluded_share = np.zeros(n)
         if self.rerank_probability is None:
@@ -171,6 +176,7 @@ class Grasps:
             ("points_in_gripper", (n,)),
             ("occluded_share", (n,)),
             ("rerank_probability", (n,)),
+            ("snapped", (n,)),
         ):
             if getattr(self, name).shape != shape:
                 raise ValueError(f"{name}: expected shape {shape}, got {getattr(self, name).shape}")
@@ -198,7 +204,7 @@ class Grasps:
     def _take(self, idx: np.ndarray) -> Grasps:
         assert self.collides_points is not None and self.collides_plane is not None
         assert self.points_in_gripper is not None and self.occluded_share is not None
-        assert self.rerank_probability is not None
+        assert self.rerank_probability is not None and self.snapped is not None
         return Grasps(
             self.poses[idx],
             self.scores[idx],
@@ -211,6 +217,7 @@ class Grasps:
             self.occluded_share[idx],
             self.occlusion_weight,
             self.rerank_probability[idx],
+            self.snapped[idx],
         )
 
     def order(self) -> np.ndarray:
@@ -513,8 +520,9 @@ class GraspSampler:
 
     def _snap(
         self, g: torch.Tensor, obstacles: np.ndarray, plane: Plane | None, centroid: np.ndarray
-    ) -> torch.Tensor:
-        """The grasps ``g`` (network frame: the input frame minus ``centroid``) snapped."""
+    ) -> tuple[torch.Tensor, np.ndarray]:
+        """The grasps ``g`` (network frame: the input frame minus ``centroid``) snapped, and
+        which of them moved."""
         from cgs.sampling.snap import snap_grasps
 
         local_plane = None
@@ -523,7 +531,7 @@ class GraspSampler:
         res = snap_grasps(
             g.double().numpy(), obstacles, local_plane, self.gripper, margin=self.snap_margin
         )
-        return torch.from_numpy(res.poses.astype(np.float32))
+        return torch.from_numpy(res.poses.astype(np.float32)), res.moved
 
     def sample(
         self,
@@ -589,6 +597,7 @@ class GraspSampler:
         if eye is not None and self.occlusion_depth > 0 and self.collision_check:
             eye = SeenSurface(obs, eye)  # built once: refinement asks about it every step
         rng = np.random.default_rng(seed)
+        snapped = np.zeros(n, bool)
         centroid = pts.mean(axis=0)
         local = pts - centroid  # the network frame: the input frame translated to the centroid
         with torch.inference_mode():
@@ -604,7 +613,7 @@ class GraspSampler:
                     feats = torch.from_numpy(net_mask.astype(np.float32))[:, None]
                 g = self.sampler.sample(x, feats, n, generator=torch.Generator().manual_seed(seed))
                 if self.snap and self.collision_check:
-                    g = self._snap(g, obs - centroid, support, centroid)
+                    g, snapped = self._snap(g, obs - centroid, support, centroid)
                 scores = np.zeros(n)
             ev_pts = None
             if self.evaluator is not None:
@@ -690,6 +699,7 @@ class GraspSampler:
             occluded_share=flags.occluded_share,
             occlusion_weight=self.occlusion_weight,
             rerank_probability=rerank,
+            snapped=snapped,
         )
 
     def collisions(

@@ -24,12 +24,15 @@ class SampleResult:
             False when the sampler does not check): :meth:`top` ranks these last.
         rerank_probability: (G,) float64, the re-ranker's probability that the grasp holds
             where it re-ordered the grasp, NaN elsewhere (all NaN without a re-ranker).
+        snapped: (G,) bool, the sampler's snap moved the raw grasp to a free pose before it
+            was scored (:mod:`cgs.sampling.snap`; all False without a snap).
     """
 
     grasps: np.ndarray
     scores: np.ndarray
     collides: np.ndarray | None = None
     rerank_probability: np.ndarray | None = None
+    snapped: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.collides is None:
@@ -38,6 +41,13 @@ class SampleResult:
         if self.rerank_probability is None:
             self.rerank_probability = np.full(len(self.grasps), np.nan)
         self.rerank_probability = np.asarray(self.rerank_probability, np.float64)
+        if self.snapped is None:
+            self.snapped = np.zeros(len(self.grasps), bool)
+        self.snapped = np.asarray(self.snapped, bool)
+        if self.snapped.shape != (len(self.grasps),):
+            raise ValueError(
+                f"snapped: expected ({len(self.grasps)},) bool, got {self.snapped.shape}"
+            )
         if self.rerank_probability.shape != (len(self.grasps),):
             raise ValueError(
                 f"rerank_probability: expected ({len(self.grasps)},), "
@@ -68,8 +78,13 @@ class SampleResult:
 
     def _take(self, idx: np.ndarray) -> SampleResult:
         assert self.collides is not None and self.rerank_probability is not None
+        assert self.snapped is not None
         return SampleResult(
-            self.grasps[idx], self.scores[idx], self.collides[idx], self.rerank_probability[idx]
+            self.grasps[idx],
+            self.scores[idx],
+            self.collides[idx],
+            self.rerank_probability[idx],
+            self.snapped[idx],
         )
 
     def select(self, mask: np.ndarray) -> SampleResult:

@@ -72,9 +72,11 @@ def flag_grasps(
     poses: np.ndarray,
     scores: np.ndarray,
     rerank_probability: np.ndarray | None = None,
+    snapped: np.ndarray | None = None,
 ) -> Grasps:
     """On-target and collision flags of each grasp (sampling order); ``rerank_probability``
-    (the sampler's, NaN where it did not re-rank) is kept with them."""
+    (the sampler's, NaN where it did not re-rank) and ``snapped`` (the sampler's snap moved
+    it) are kept with them."""
     gripper = get_gripper(cfg.gripper)
     scene = prep.scene
     on = np.asarray(on_target(poses, scene.points[prep.target_mask], cfg.on_target_d, gripper))
@@ -96,6 +98,7 @@ def flag_grasps(
         flags.plane,
         flags.cloud_points,
         rerank_probability=rerank_probability,
+        snapped=snapped,
     )
 
 
@@ -109,10 +112,11 @@ def concat(parts: list[Grasps]) -> Grasps:
         "collides_points",
         "collides_plane",
         "points_in_gripper",
+        "rerank_probability",
+        "snapped",
     )
     arrays = {f: np.concatenate([getattr(p, f) for p in parts]) for f in fields}
-    rerank = np.concatenate([np.asarray(p.rerank_probability) for p in parts])
-    return Grasps(**arrays, rerank_probability=rerank)
+    return Grasps(**arrays)
 
 
 def round_seed(seed: int, r: int) -> int:
@@ -155,6 +159,7 @@ def sample_rounds(cfg: SampleConfig, prep: Prepared, sampler: Any) -> Sampled:
             np.asarray(res.grasps, np.float64),
             np.asarray(res.scores, np.float64),
             res.rerank_probability,
+            res.snapped,
         )
         parts.append(g)
         kept += int((g.on_target & ~g.collides).sum())

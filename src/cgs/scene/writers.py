@@ -91,6 +91,7 @@ def summarize(
         "on_target": int(g.on_target.sum()),
         "colliding_plane": int(g.collides_plane.sum()),
         "colliding_points": int(g.collides_points.sum()),
+        "snapped": int(np.asarray(g.snapped).sum()),
         "kept": int(s.kept.sum()),
         "dropped": s.dropped(),
     }
@@ -136,6 +137,8 @@ def writers(
         arrays["T_base_cam"] = T_base_cam
     assert g.rerank_probability is not None
     arrays["rerank_probability"] = g.rerank_probability
+    assert g.snapped is not None
+    arrays["snapped"] = g.snapped
     quat = np.asarray(matrix_to_quaternion(grasps[:, :3, :3])) if len(grasps) else np.zeros((0, 4))
     rows = []
     for i in range(len(grasps)):
@@ -148,6 +151,7 @@ def writers(
             "rerank_probability": (
                 float(g.rerank_probability[i]) if np.isfinite(g.rerank_probability[i]) else None
             ),
+            "snapped": bool(g.snapped[i]),
             "kept": bool(kept[i]),
             "position": grasps[i, :3, 3].tolist(),
             "quaternion_wxyz": quat[i].tolist(),
