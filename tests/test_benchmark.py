@@ -170,6 +170,8 @@ def test_oracle_and_unconstrained_and_table3_report(
         assert m["n_executed"] >= m["success_rate"]["value"] * m["n_targets"] - 1e-9
     text = report(root, tmp_path / "tables")
     assert "| constrained success % |" in text and "| unconstrained success % |" in text
+    # The oracle does not snap: none of its executed grasps was moved.
+    assert "| constrained snapped % of executed |  | 0 |" in text  # antipodal 10 is unconstrained
     assert "Wilcoxon" in text and (tmp_path / "tables" / "wilcoxon.json").exists()
     assert (tmp_path / "tables" / "table.png").stat().st_size > 0
     assert len(list(csv.DictReader((tmp_path / "tables" / "table3.csv").open()))) == 2

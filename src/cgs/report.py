@@ -62,6 +62,18 @@ def _outcome(m: dict[str, Any], name: str) -> float:
     return float(m["outcomes"][name]["share"]) if "outcomes" in m else float("nan")
 
 
+def _snap(m: dict[str, Any], kind: str, key: str) -> float:
+    """From ``metrics.json``'s ``snapped`` (:func:`cgs.evaluation.protocol.summarize`): the share
+    of the ``kind`` ("top", "random") executed grasps the snap moved (``key`` "share") or
+    their success ("success_snapped", "success_not_snapped"); NaN for older files."""
+    s = m.get("snapped", {}).get(kind)
+    if not s or not s["executed"]:
+        return float("nan")
+    if key == "share":
+        return s["snapped"] / s["executed"]
+    return float(s[key])
+
+
 def _pct(x: float) -> str:
     return "-" if math.isnan(x) else f"{100 * x:.0f}"
 
@@ -81,6 +93,10 @@ def flat(m: dict[str, Any]) -> dict[str, Any]:
         ]
     for name, o in m.get("outcomes", {}).items():
         row[f"executed_{name}"] = o["share"]
+    if "snapped" in m:
+        row["executed_snapped"] = _snap(m, "top", "share")
+        row["success_snapped"] = _snap(m, "top", "success_snapped")
+        row["success_not_snapped"] = _snap(m, "top", "success_not_snapped")
     if m["protocol"] == "table3":
         row["grasps_sampled"] = m["grasps_sampled"]
         row["lower_bound_sampled"] = m["lower_bound_sampled"]
@@ -104,6 +120,17 @@ def table2_markdown(jobs: list[dict[str, Any]]) -> str:
         ("constrained", "initial collision %", lambda j: _pct(_outcome(j, "initial_collision"))),
         ("constrained", "dropped %", lambda j: _pct(_outcome(j, "dropped"))),
         ("constrained", "empty %", lambda j: _pct(_outcome(j, "empty"))),
+        ("constrained", "snapped % of executed", lambda j: _pct(_snap(j, "top", "share"))),
+        (
+            "constrained",
+            "success % snapped / not",
+            lambda j: (
+                f"{_pct(_snap(j, 'top', 'success_snapped'))} / "
+                f"{_pct(_snap(j, 'top', 'success_not_snapped'))}"
+                if "snapped" in j
+                else ""
+            ),
+        ),
         ("constrained", "time (s)", lambda j: f"{j['inference_time_s']:.3f}"),
         ("unconstrained", "time (s)", lambda j: f"{j['inference_time_s']:.3f}"),
         ("constrained", "coverage %", lambda j: _pct(_v(j, "coverage"))),
