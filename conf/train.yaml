@@ -1,7 +1,7 @@
 # python -m cgs.train model=vcgs [data.path=PATH] [trainer=ddp] [experiment=...] [debug=fast]
 # Inspect the composed config with `--cfg job`, the defaults tree with `--info defaults-tree`.
 defaults:
-  - train_store: procedural250
+  - train_store: procedural650
   - data: cong
   - model: vcgs
   - trainer: default
@@ -19,10 +19,10 @@ init_weights: null
 # Run the test split after fitting.
 test: false
 
-# The training store (conf/train_store/, read as `store`): procedural250 (default: 250 procedural
-# objects of 31 families, about 200 stored, free and tabletop views; its shake-test labels ship,
-# so a first build takes minutes), procedural100 (its first 100), procedural650 (about 500
-# stored) or builtin48 (the 48 built-in objects the first shipped weights learned from;
+# The training store (conf/train_store/, read as `store`): procedural650 (default: 650 procedural
+# objects of 31 families, about 500 stored, free and tabletop views; its shake-test labels ship,
+# so a first build takes minutes), procedural250 (its first 250), procedural100 (its first 100)
+# or builtin48 (the 48 built-in objects the first shipped weights learned from;
 # `train_store=builtin48`). Generated on first use when data.path is left at its default.
 
 # The DataModule serves what the model was built for (vcgs | graspnet | tai | evaluator).

@@ -5,7 +5,8 @@
 # before them (commit 8866ee4: builtin48 + the mug; commit 2c33fa0: procedural100, whose rows
 # come from git and are paired below), and the shipped weights on the previous
 # default set (benchmark_set=builtin14). bash experiments/table2/procedural.sh (PAIRS_ONLY=1: only
-# the tables and paired.txt from the runs already there); finished jobs
+# the tables and paired.txt from the runs already there; ONLY="shipped builtin14": only those
+# sweeps, then the tables and paired.txt); finished jobs
 # are skipped (a job's key holds its weights' hashes), so a rerun adds only what is missing.
 # 500 of the set's areas, spread evenly over its objects and views (benchmark.num_areas), keep
 # each job to about 5-10 min on 2 cores.
@@ -20,9 +21,12 @@ for n in vcgs evaluator; do
   [ -s "$OLD/$n.ckpt" ] || git show "8866ee4:src/cgs/pretrained/$n.ckpt" > "$OLD/$n.ckpt"
 done
 AREAS=benchmark.num_areas=500
-bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER (PAIRS_ONLY=1: skip)
+bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER (PAIRS_ONLY=1: skip;
+  # ONLY="shipped collision": only the sweeps of those names, a sweep's name being its
+  # subfolder or the KEY it is called with)
   [ -n "${PAIRS_ONLY:-}" ] && return 0
   local dir=$1; shift
+  if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" ${KEY:-$dir} "* ]]; then return 0; fi
   "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS/$dir" progress=false "$@"
 }
 # The shipped samplers as a user gets them (raw grasps snapped free, collision-aware ranking,
@@ -38,7 +42,7 @@ bench norerank sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmar
 bench noocclusion sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0 \
   sampler.occlusion_depth=0 sampler.rerank=false
 # A budget of 1000 as shipped, and with one refinement round (the best 100 kept grasps only).
-bench shipped sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0
+KEY=shipped1000 bench shipped sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0
 bench rounds1 sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0 \
   sampler.refine_rounds=1
 # vcgs's own grasps: collision-aware ranking without refinement, with the random-10, snapped
@@ -59,6 +63,7 @@ bench builtin14_norerank benchmark_set=builtin14 sampler=vcgs,graspnet mode=cons
 if [ -z "${PAIRS_ONLY:-}" ]; then
   for d in shipped nosnap norerank noocclusion collision collision_nosnap before builtin14 \
       builtin14_nosnap builtin14_norerank; do
+    if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $d "* ]]; then continue; fi
     "$PY" -m cgs.report "$RUNS/$d" --out "$RUNS/$d"
   done
 fi

@@ -1,8 +1,9 @@
 """Rebuild the shipped models from nothing: ``make pretrained``.
 
-1. The default training store (``conf/train_store/procedural250.yaml``: 250 procedural objects
-   of the 31 families that are not held out, free and tabletop views) is generated on first use
-   by ``python -m cgs.train`` (resumable, cached in ``~/.cache/cgs/stores/``). Beside it, the
+1. The default training store (``conf/train_store/procedural650.yaml``: 650 procedural objects
+   of the 31 families that are not held out, about 500 stored, free and tabletop views) is
+   generated on first use by ``python -m cgs.train`` (resumable, cached in
+   ``~/.cache/cgs/stores/``; its labels ship, so only what the cache lacks is simulated). Beside it, the
    48 built-in objects (``conf/train_store/builtin48.yaml``, :data:`BUILTIN_STORE`) and the
    ACRONYM sample (``--acronym``, default ``../shared/data/acronym``: the mug with its 2000
    FleX-labelled grasps, :data:`ACRONYM_STORE`) are served through ``data.extra_paths``;
@@ -53,12 +54,13 @@ learns from the trained samplers' own grasps (:data:`ONPOLICY`)."""
 
 ONPOLICY = {
     "samplers": ["vcgs", "graspnet", "graspnet_tai"],
-    "examples": 2,
+    "examples": 1,
     "grasps": 24,
     "snap": True,
 }
 """The evaluator's on-policy data (``python -m cgs.data.onpolicy``): each shipped sampler's raw
-grasps on ``examples`` target areas of every object of the store, ``grasps`` per area, snapped
+grasps on ``examples`` target areas of every object of the store (one: procedural650's ~500
+objects give about as many grasps as two did on procedural250's 198), ``grasps`` per area, snapped
 free as the shipped samplers score them (``snap``, :mod:`cgs.sampling.snap`; the evaluator
 shipped on 2026-12-24 learned from raw grasps, before the snap existed), shake-tested; written
 to ``<runs>/onpolicy`` (resumable) before the evaluator trains."""
