@@ -13,6 +13,9 @@
   samplers' own grasps of the test objects, each scored on the view it was sampled on: the
   distribution the evaluator ranks in the benchmark (per sampler and pooled).
   ``--evaluator-ckpt`` scores with another evaluator checkpoint than the shipped one.
+- ``--weights DIR`` measures the ``<name>.ckpt`` files of DIR (earlier weights, say
+  ``runs/weights-<commit>``) instead of the shipped ones, snapped as shipped, so two rounds
+  compare on the same objects.
 
 Writes ``heldout.json`` beside this script and prints a table.
 """
@@ -54,8 +57,11 @@ def main() -> None:
     ap.add_argument("--evaluator", action=argparse.BooleanOptionalAction, default=True)
     ap.add_argument("--evaluator-ckpt", default=None, help="default: the shipped evaluator")
     ap.add_argument("--onpolicy", default=None, help="on-policy grasps of --store (a folder)")
+    ap.add_argument("--weights", default=None, help="folder of <name>.ckpt; default: shipped")
     ap.add_argument("--out", default=str(Path(__file__).with_name("heldout.json")))
     args = ap.parse_args()
+    if args.weights and not args.evaluator_ckpt:
+        args.evaluator_ckpt = str(Path(args.weights) / "evaluator.ckpt")
     torch.set_num_threads(2)
     store = CongStore(args.store, split=args.split)
     rng = np.random.default_rng(0)
@@ -74,9 +80,13 @@ def main() -> None:
         "areas": len(picked),
         "max_cover": args.max_cover,
         "load_average_1min": os.getloadavg()[0],
+        "weights": args.weights or "shipped",
     }
     for name in args.samplers:
-        sampler = GraspSampler.from_pretrained(name, evaluator=False)
+        if args.weights:
+            sampler = GraspSampler.from_checkpoint(Path(args.weights) / f"{name}.ckpt", snap=True)
+        else:
+            sampler = GraspSampler.from_pretrained(name, evaluator=False)
         on_t, on_o = [], []
         t0 = time.perf_counter()
         for k, i in enumerate(picked):
