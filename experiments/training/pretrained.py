@@ -73,6 +73,16 @@ EPOCHS = {"vcgs": 20, "evaluator": 12, "graspnet": 16, "graspnet_tai": 12}
 """Epochs of ``--steps`` (100) steps of each stage of each model (``--epochs`` overrides them
 all): what fits the 2-hour budget on a 2-core machine with the stores."""
 
+SETTLE = {"vcgs": 8, "graspnet": 4, "graspnet_tai": 4, "evaluator": 3}
+"""Epochs of a last stage per model (run folder ``<runs>/<model>_settle``), from the main
+stage's last weights, with the learning rate decaying linearly from the model's ``lr`` towards
+0 (``model.constant_epochs=0 model.decay_epochs=N``: epoch ``e`` at ``1 - (e + 1) / (N + 1)``
+of it). At the main stage's constant 1e-3, vcgs's validation on-target share swung between
+0.69 and 0.96 from one epoch to the next on ``procedural650`` (2026-12-24, recon still falling),
+so its last checkpoint was a random point of that swing; the decay settles it. 0: no such stage.
+The on-policy data of the evaluator (:data:`ONPOLICY`) comes from the samplers shipped when it
+runs."""
+
 STAGE1 = ["train_store=builtin48"]
 """Stage 1 (skipped with ``--init``): each network first learns on the 48 built-in objects
 and the mug alone. From scratch on the procedural store the CVAEs collapse onto the mean grasp
@@ -261,6 +271,7 @@ def write_card(
     extra: list[dict] | None = None,
     load: str = "not recorded",
     init: Path | None = None,
+    before: list[str] | None = None,
 ) -> None:
     from omegaconf import OmegaConf
 
@@ -290,12 +301,18 @@ def write_card(
         f"{e['objects']} object(s), labels `{e['label_method']}`."
         for e in extra
     )
+    before_line = ""
+    if before:
+        before_line = (
+            f"\n  after the main stage `{shlex.join(before)}` (its last weights are the "
+            "`init_weights` above; `SETTLE` in `experiments/training/pretrained.py`)"
+        )
     card = f"""# Model card: {name} (cgs pretrained model)
 
 - **Model**: `{cfg.model._target_}` input_mode `{cfg.model.input_mode}`, arch `{cfg.model.arch}`,
   {params:,} parameters; file `{name}.ckpt`, {size / 1e6:.1f} MB (weights + hyperparameters only).
 - **Command** (from the repository root; `make pretrained` runs it):
-  `{shlex.join(command)}`
+  `{shlex.join(command)}`{before_line}
 - **Data**: `{facts["path"]}`, data hash (the store's config hash) `{facts["config_hash"]}`, {facts["bytes"] / 1e6:.1f} MB,
   {facts["examples"]} examples, labels `{facts["label_method"]}` (shake test `conf/sim/paper.yaml`
   as of {facts["code_version"]}; store created {facts["created"]}).{sim_note}{extra_lines}
@@ -417,6 +434,23 @@ def main() -> None:
         cmd = [*train_command(name, run_dir, args), f"init_weights={init}"]
         fit(name, run_dir, cmd, env)
         seconds = float((run_dir / "train_seconds.txt").read_text())
+        before = None
+        if SETTLE.get(name) and not args.epochs:
+            # The last stage at a decaying learning rate (see SETTLE), from the main stage.
+            settle = Path(args.runs) / f"{name}_settle"
+            settle_args = argparse.Namespace(**vars(args))
+            settle_args.epochs = SETTLE[name]
+            main_last = run_dir / "checkpoints" / "last.ckpt"
+            before, init = cmd, main_last
+            cmd = [
+                *train_command(name, settle, settle_args),
+                f"init_weights={main_last}",
+                "model.constant_epochs=0",
+                f"model.decay_epochs={SETTLE[name]}",
+            ]
+            fit(name, settle, cmd, env)
+            seconds += float((settle / "train_seconds.txt").read_text())
+            run_dir = settle
         model = load_model(run_dir / "checkpoints" / "last.ckpt")
         export_checkpoint(model, REPO / "src" / "cgs" / "pretrained" / f"{name}.ckpt")
         from omegaconf import OmegaConf
@@ -428,7 +462,9 @@ def main() -> None:
         ]
         lfile = run_dir / "load_average.txt"
         load = lfile.read_text().strip() if lfile.is_file() else "not recorded"
-        write_card(name, run_dir, cmd, seconds, store_facts(data_path), store_extras, load, init)
+        write_card(
+            name, run_dir, cmd, seconds, store_facts(data_path), store_extras, load, init, before
+        )
         plot_curves(run_dir, REPO / "experiments" / "training" / f"{name}_curves.png", name)
         print(f"{name}: exported, {seconds / 60:.1f} min", flush=True)
 
