@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Table II on the default benchmark set (conf/benchmark_set/default.yaml: procedural objects of
 # every family, 7 of them held out from training, free and tabletop views), with the shipped
-# weights (retrained on procedural250 + builtin48 + the ACRONYM mug) beside the weights shipped
+# weights (vcgs fine-tuned on procedural650, the others on procedural250, + builtin48 + the
+# ACRONYM mug; the third round's vcgs rows, commit bb6b492, come from git) beside the weights shipped
 # before them (commit 8866ee4: builtin48 + the mug; commit 2c33fa0: procedural100, whose rows
 # come from git and are paired below), and the shipped weights on the previous
 # default set (benchmark_set=builtin14). bash experiments/table2/procedural.sh (PAIRS_ONLY=1: only
@@ -85,13 +86,25 @@ for j in shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 sh
     mkdir -p "$PREV/$j"; git show "2c33fa0:$RUNS/$j/per_target.csv" > "$PREV/$j/per_target.csv"
   fi
 done
+# The rows of the weights shipped before the fourth round (commit bb6b492: vcgs on procedural250),
+# as committed then: the same store and areas, so they pair with today's.
+PREV4=runs/previous-bb6b492
+for j in shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$B100; do
+  if git cat-file -e "bb6b492:$RUNS/$j/per_target.csv" 2>/dev/null; then
+    mkdir -p "$PREV4/$j"; git show "bb6b492:$RUNS/$j/per_target.csv" > "$PREV4/$j/per_target.csv"
+  fi
+done
 {
-  # The snap (commit 3f5d406's weights, with and without it).
-  pair $RUNS/shipped/vcgs_$B100 $RUNS/nosnap/vcgs_$B100
+  # The fourth round (vcgs fine-tuned on procedural650, 2026-12-24) against the third (bb6b492).
+  pair $RUNS/shipped/vcgs_$B100 $PREV4/shipped/vcgs_$B100
+  pair $RUNS/collision/vcgs_$B100 $PREV4/collision/vcgs_$B100
+  pair $RUNS/builtin14/vcgs_$B100 $PREV4/builtin14/vcgs_$B100
+  # The snap (commit 3f5d406's weights, with and without it; vcgs's rows with it are bb6b492's).
+  pair $PREV4/shipped/vcgs_$B100 $RUNS/nosnap/vcgs_$B100
   pair $RUNS/shipped/graspnet_$B100 $RUNS/nosnap/graspnet_$B100
   pair $RUNS/shipped/graspnet_tai_$B100 $RUNS/nosnap/graspnet_tai_$B100
-  pair $RUNS/collision/vcgs_$B100 $RUNS/collision_nosnap/vcgs_$B100
-  pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14_nosnap/vcgs_$B100
+  pair $PREV4/collision/vcgs_$B100 $RUNS/collision_nosnap/vcgs_$B100
+  pair $PREV4/builtin14/vcgs_$B100 $RUNS/builtin14_nosnap/vcgs_$B100
   pair $RUNS/builtin14/graspnet_$B100 $RUNS/builtin14_nosnap/graspnet_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_$B100
   pair $RUNS/nosnap/vcgs_$B100 $RUNS/nosnap/graspnet_$B100
@@ -107,6 +120,8 @@ done
   echo "# The pairs below involve norerank/, noocclusion/, rounds1/, builtin14_norerank/, the"
   echo "# budget-1000 rows or the rows of commit 2c33fa0, which a partial rerun can leave without"
   echo "# the snap or with older weights (as on 2026-12-24): then they compare those as well."
+  echo "# Since the fourth round (vcgs on procedural650) only shipped/, collision/ and builtin14/"
+  echo "# hold its vcgs; the other folders' vcgs rows are the third round's."
   echo
   pair $RUNS/builtin14/vcgs_$B100 $PREV/builtin14/vcgs_$B100
   pair $RUNS/shipped/vcgs_constrained_budget1000 $PREV/shipped/vcgs_constrained_budget1000
