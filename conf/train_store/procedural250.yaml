@@ -6,8 +6,8 @@
 # tabletop views (the object in a stable pose on a table, table points removed; grasps through
 # the table are negatives for those views), 50 target areas per view; 10 % of the objects held
 # out for val, 5 % for test. Objects no Panda grasp holds are skipped with their reason. The
-# shipped CVAEs were fine-tuned on it (`python experiments/training/pretrained.py ...
-# train_store=procedural250`: experiments/training/README.md). Generated on first use when
+# shipped graspnet, graspnet_tai and evaluator were fine-tuned on it (third round,
+# experiments/training/README.md; vcgs since on procedural650). Generated on first use when
 # data.path is left at its default (resumable). Fields are those of `python -m cgs.generate`.
 path: ~/.cache/cgs/stores/procedural250-v1
 sim: paper            # conf/sim preset that labels the grasps (its settings are hashed)

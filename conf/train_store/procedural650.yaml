@@ -1,14 +1,15 @@
 # @package store
-# 650 procedural objects (master seed 100: its first 100 are procedural100's, its first 250
-# procedural250's) of the 31 families that are not held out, with procedural100's recipe
-# (400 candidates + 50 perturbed hard negatives, 10 free + 6 tabletop views, 50 areas per view,
-# 10 % val, 5 % test objects). About a quarter of the objects are skipped (no Panda grasp holds
-# them, or nothing is left of a flat one on a table), so about 500 are stored. Labelling all of
-# it takes about 4-5 h on 2 cores; the labels of the objects already labelled ship in
-# cgs/data/labels/procedural-seed100-v1.npz (label.cache below), so a build simulates only the
-# objects not there yet: grow the cache with `python -m cgs.data.labelcache STORE
-# src/cgs/data/labels/procedural-seed100-v1.npz` after a partial build (it reads unfinished
-# stores). Fields are those of `python -m cgs.generate` (conf/generate.yaml).
+# The default training store (conf/train.yaml). 650 procedural objects (master seed 100: its
+# first 100 are procedural100's, its first 250 procedural250's) of the 31 families that are not
+# held out, with procedural100's recipe (400 candidates + 50 perturbed hard negatives, 10 free +
+# 6 tabletop views, 50 areas per view, 10 % val, 5 % test objects). 148 objects are skipped (no
+# Panda grasp holds them, or nothing is left of a flat one on a table): 502 stored, 318,417
+# examples. Labelling all of it took about 4-5 h on 2 cores over three sessions; the labels of
+# all 650 ship in cgs/data/labels/procedural-seed100-v1.npz (label.cache below), so a build
+# simulates nothing (if the recipe changes, grow the cache again with `python -m
+# cgs.data.labelcache STORE src/cgs/data/labels/procedural-seed100-v1.npz` after a partial build;
+# it reads unfinished stores). The shipped vcgs was fine-tuned on it (experiments/training/).
+# Fields are those of `python -m cgs.generate` (conf/generate.yaml).
 path: ~/.cache/cgs/stores/procedural650-v1
 sim: paper            # conf/sim preset that labels the grasps (its settings are hashed)
 workers: 2
