@@ -79,7 +79,8 @@ stage's last weights, with the learning rate decaying linearly from the model's 
 0 (``model.constant_epochs=0 model.decay_epochs=N``: epoch ``e`` at ``1 - (e + 1) / (N + 1)``
 of it). At the main stage's constant 1e-3, vcgs's validation on-target share swung between
 0.69 and 0.96 from one epoch to the next on ``procedural650`` (2026-12-24, recon still falling),
-so its last checkpoint was a random point of that swing; the decay settles it. 0: no such stage.
+so its last checkpoint was a random point of that swing; the decay settles it. 0: no such stage;
+``--epochs`` (a schedule of one's own) skips it.
 The on-policy data of the evaluator (:data:`ONPOLICY`) comes from the samplers shipped when it
 runs."""
 
