@@ -99,6 +99,11 @@ done
   pair $RUNS/shipped/vcgs_$B100 $PREV4/shipped/vcgs_$B100
   pair $RUNS/collision/vcgs_$B100 $PREV4/collision/vcgs_$B100
   pair $RUNS/builtin14/vcgs_$B100 $PREV4/builtin14/vcgs_$B100
+  # A budget that pays (both with the snap, since 2026-12-24): 1000 against 100, and vcgs at 100
+  # against graspnet at 1000.
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
+  pair $RUNS/shipped/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_$B100
+  pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_constrained_budget1000
   # The snap (commit 3f5d406's weights, with and without it; vcgs's rows with it are bb6b492's).
   pair $PREV4/shipped/vcgs_$B100 $RUNS/nosnap/vcgs_$B100
   pair $RUNS/shipped/graspnet_$B100 $RUNS/nosnap/graspnet_$B100
@@ -130,8 +135,6 @@ done
   pair $RUNS/shipped/graspnet_$B100 $RUNS/norerank/graspnet_$B100
   pair $RUNS/norerank/vcgs_$B100 $RUNS/noocclusion/vcgs_$B100
   pair $RUNS/norerank/graspnet_$B100 $RUNS/noocclusion/graspnet_$B100
-  pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
-  pair $RUNS/shipped/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_$B100
   pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/rounds1/vcgs_constrained_budget1000
   pair $RUNS/rounds1/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
   pair $RUNS/rounds1/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_$B100

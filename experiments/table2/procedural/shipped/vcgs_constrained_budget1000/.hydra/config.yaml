@@ -92,6 +92,7 @@ sampler:
   occlusion_weight: 8.0
   occlusion_in_refinement: true
   rerank: true
+  snap: true
 sim:
   name: paper
   timestep: 0.002
