@@ -71,7 +71,7 @@ def _snap(m: dict[str, Any], kind: str, key: str) -> float:
         return float("nan")
     if key == "share":
         return s["snapped"] / s["executed"]
-    return float(s[key])
+    return float("nan") if s[key] is None else float(s[key])
 
 
 def _pct(x: float) -> str:

@@ -67,3 +67,24 @@ def test_share_bins() -> None:
     ]
     with pytest.raises(ValueError, match="share"):
         share_bin(1.5)
+
+
+def test_snapped_counts_pool_the_rows_and_stay_strict_json() -> None:
+    import json
+
+    from cgs.evaluation.protocol import _snapped
+
+    rows = [
+        {"executed": 10, "successes": 6, "executed_snapped": 4, "successes_snapped": 1},
+        {"executed": 10, "successes": 8, "executed_snapped": 0, "successes_snapped": 0},
+    ]
+    s = _snapped(rows)
+    assert s["top"] == {
+        "executed": 20,
+        "snapped": 4,
+        "success_snapped": 0.25,
+        "success_not_snapped": 13 / 16,
+    }
+    # No random-k grasps were executed: no rate, and None rather than NaN in the file.
+    assert s["random"]["success_snapped"] is None and s["random"]["success_not_snapped"] is None
+    json.dumps(s, allow_nan=False)

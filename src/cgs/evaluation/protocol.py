@@ -281,10 +281,11 @@ def run_protocol(
 
 def _snapped(rows: Rows) -> dict[str, Any]:
     """The executed grasps the sampler's snap had moved (:mod:`cgs.sampling.snap`) against
-    the others: counts and pooled success, top-k and random-k apart."""
+    the others: counts and pooled success, top-k and random-k apart (None where there were
+    none, so that ``metrics.json`` stays strict JSON)."""
 
-    def rate(k: int, n: int) -> float:
-        return k / n if n else float("nan")
+    def rate(k: int, n: int) -> float | None:
+        return k / n if n else None
 
     out: dict[str, Any] = {}
     for kind, suffix in (("top", ""), ("random", "_random")):
