@@ -124,8 +124,6 @@ def _table2_target(
         kept_free=int((~pool.collides).sum()),
         executed=len(chosen.grasps),
         executed_flagged=int(chosen.collides.sum()),
-        executed_snapped=int(chosen.snapped.sum()),
-        executed_random_snapped=int(pool.snapped[pick].sum()),
         successes=0,
         executed_random=n_rand,
         successes_random=0,
@@ -260,6 +258,8 @@ def run_protocol(
                 snapped = row.pop("_snapped")
                 row["successes"] = int(s[:n_top].sum())
                 row["successes_random"] = int(s[n_top:].sum())
+                row["executed_snapped"] = int(snapped[:n_top].sum())
+                row["executed_random_snapped"] = int(snapped[n_top:].sum())
                 row["successes_snapped"] = int(s[:n_top][snapped[:n_top]].sum())
                 row["successes_random_snapped"] = int(s[n_top:][snapped[n_top:]].sum())
                 for out in Outcome:
