@@ -13,6 +13,8 @@ defaults:
 seed: 0
 # Resume an interrupted run: ckpt_path=<old run dir>/checkpoints/last.ckpt
 ckpt_path: null
+# last.ckpt is also written every this many training steps within an epoch (an integer >= 1).
+checkpoint_every_n_steps: 1000
 # Start from another run's weights (same model kind and arch; a fresh optimiser and schedule):
 # init_weights=src/cgs/pretrained/vcgs.ckpt fine-tunes the shipped vcgs on your store.
 init_weights: null

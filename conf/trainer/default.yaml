@@ -1,5 +1,6 @@
 # Lightning Trainer. Checkpoints go to <run dir>/checkpoints, with last.ckpt refreshed every
-# epoch, so an interrupted run resumes with `ckpt_path=<run dir>/checkpoints/last.ckpt`.
+# epoch and every `checkpoint_every_n_steps` training steps (conf/train.yaml), so an
+# interrupted run resumes with `ckpt_path=<run dir>/checkpoints/last.ckpt`.
 _target_: lightning.Trainer
 accelerator: auto
 devices: 1
@@ -27,6 +28,16 @@ callbacks:
     monitor: null
     save_top_k: 1
     every_n_epochs: 1
+    enable_version_counter: false
+  # ... and within an epoch, every checkpoint_every_n_steps steps (one epoch of the default
+  # store is about 34,000 steps at the default batch: hours on a CPU). Lightning lets one
+  # callback save by epochs or by steps, not both: two callbacks share the file.
+  - _target_: lightning.pytorch.callbacks.ModelCheckpoint
+    dirpath: ${hydra:runtime.output_dir}/checkpoints
+    filename: last
+    monitor: null
+    save_top_k: 1
+    every_n_train_steps: ${checkpoint_every_n_steps}
     enable_version_counter: false
   - _target_: lightning.pytorch.callbacks.LearningRateMonitor
     logging_interval: epoch

@@ -13,7 +13,12 @@ Every kept grasp of the pool was shake-tested, so a ranking's top 10 can be scor
    (``src/cgs/pretrained/reranker.json``) with the held-out figures in its ``meta``.
 
     python experiments/grasp_quality/reranker.py POOL [POOL ...] [--out FILE] [--folds 5]
-        [--top 20] [--l2 1e-3] [--json REPORT.json]
+        [--top 20] [--l2 1e-3] [--json REPORT.json] [--evaluator CKPT]
+
+``--evaluator`` scores the pool's grasps again with that evaluator before fitting (on the
+target's cloud in the network frame, as :class:`cgs.GraspSampler` scores them), so a retrained
+evaluator gets a re-ranker that weighs its own scores without shake-testing a new pool; the
+grasps and their labels stay those of the samplers that made the pool.
 
 Several pools of one set (the same objects, e.g. sampled with and without the camera) are fitted
 together; the folds group every pool's grasps of an object.
@@ -138,6 +143,35 @@ def card(report: dict, fitted: dict, names: list[str], n_objects: int, items: li
     return "\n".join(lines) + "\n"
 
 
+def rescore(items: list[dict], checkpoint: Path) -> None:
+    """Replace every item's ``score`` by ``checkpoint``'s success probability of its grasps."""
+    import torch
+
+    from cgs.models import load_model
+
+    ev = load_model(checkpoint, expected=["evaluator"]).eval()
+    n = int(ev.hparams.get("num_points", 1024))
+    rng = np.random.default_rng(0)
+    for it in items:
+        pts = it["points"].astype(np.float64)
+        centroid = pts.mean(axis=0)  # the network frame of GraspSampler.sample
+        pick = rng.choice(len(pts), size=n, replace=len(pts) < n)
+        poses = it["pose"].astype(np.float64).copy()
+        poses[:, :3, 3] -= centroid
+        if len(poses) == 0:
+            it["score"] = np.zeros(0)
+            continue
+        with torch.no_grad():
+            it["score"] = (
+                ev.score(
+                    torch.from_numpy((pts[pick] - centroid).astype(np.float32)),
+                    torch.from_numpy(poses.astype(np.float32)),
+                )
+                .double()
+                .numpy()
+            )
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("pool", type=Path, nargs="+")
@@ -147,6 +181,12 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--l2", type=float, default=1e-3)
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--card", type=Path, default=None, help="write the model card here (.md)")
+    ap.add_argument(
+        "--evaluator",
+        type=Path,
+        default=None,
+        help="score the pool's grasps with this evaluator checkpoint first (default: the pool's scores)",
+    )
     args = ap.parse_args(argv)
     metas = [json.loads((p / "pool.json").read_text()) for p in args.pool]
     names = metas[0]["samplers"]
@@ -156,6 +196,8 @@ def main(argv: list[str] | None = None) -> None:
             + str([(m["set"], m["samplers"]) for m in metas])
         )
     items = [it for p in args.pool for it in load(p)]
+    if args.evaluator is not None:
+        rescore(items, args.evaluator)
     w = SHIPPED_OCCLUSION["weight"]
     for it in items:
         it["X"] = grasp_features(

@@ -152,3 +152,32 @@ def test_snapped_grasps_are_those_the_shipped_sampler_scores(
     np.testing.assert_allclose(snapped["pose"][:4], want, atol=2e-4)
     assert not np.allclose(snapped["pose"], raw["pose"], atol=1e-4)  # some grasps moved
     assert GraspSampler.from_pretrained("vcgs", evaluator=False).snap
+
+
+def test_a_subset_of_objects_is_evenly_spaced_and_recorded(
+    tiny_store: Path, tmp_path: Path
+) -> None:
+    import json
+
+    from cgs.data.onpolicy import object_rows
+
+    assert object_rows(10, None).tolist() == list(range(10))
+    assert object_rows(10, 3).tolist() == [0, 4, 9]  # first, middle and last row: every split
+    assert object_rows(3, 7).tolist() == [0, 1, 2]
+    for bad in (0, -1, 2.5, True):
+        with pytest.raises(ValueError, match="objects"):
+            object_rows(10, bad)  # type: ignore[arg-type]
+    out = label_sampler_grasps(
+        tiny_store,
+        tmp_path,
+        ("vcgs",),
+        examples_per_object=1,
+        grasps_per_example=2,
+        workers=1,
+        progress=False,
+        objects=1,
+    )
+    grasps = load_onpolicy(out)
+    assert set(grasps.arrays["object"].tolist()) == {0}
+    assert json.loads((tmp_path / "meta.json").read_text())["objects"] == 1
+    assert sorted(p.name for p in (tmp_path / "shards").iterdir()) == ["object_00000.npz"]

@@ -48,6 +48,7 @@ def train_cfg(store: Path, out: Path, model: str, *extra: str):
             f"trainer.default_root_dir={out}",
             f"trainer.callbacks.0.dirpath={out}/checkpoints",
             f"trainer.callbacks.1.dirpath={out}/checkpoints",
+            f"trainer.callbacks.2.dirpath={out}/checkpoints",
             *LAYOUT,
             *cvae_only,
             *extra,
@@ -170,3 +171,34 @@ def test_init_weights_starts_from_a_checkpoint_and_refuses_misfits(
     ]:
         with pytest.raises(CheckpointError, match=match):
             run(bad)
+
+
+def test_last_ckpt_is_written_within_an_epoch_too(
+    tiny_store: Path, tmp_path: Path, hydra_ctx, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The run dies in its third step, before any epoch ends: the step-based callback has
+    # written last.ckpt after step 2, and the epoch-based one has written nothing.
+    original = GraspEvaluatorModule.training_step
+
+    def dies_in_the_third_step(self, batch, batch_idx):
+        if batch_idx == 2:
+            raise RuntimeError("killed")
+        return original(self, batch, batch_idx)
+
+    monkeypatch.setattr(GraspEvaluatorModule, "training_step", dies_in_the_third_step)
+    cfg = train_cfg(
+        tiny_store,
+        tmp_path / "a",
+        "evaluator",
+        "checkpoint_every_n_steps=2",
+        "trainer.limit_train_batches=4",
+    )
+    with pytest.raises(RuntimeError, match="killed"):
+        run(cfg)
+    last = tmp_path / "a" / "checkpoints" / "last.ckpt"
+    raw = torch.load(last, map_location="cpu", weights_only=True)
+    assert raw["global_step"] == 2 and raw["epoch"] == 0
+    for bad in (0, -5, 2.5, "often"):
+        cfg = train_cfg(tiny_store, tmp_path / "b", "evaluator", f"checkpoint_every_n_steps={bad}")
+        with pytest.raises(ValueError, match="checkpoint_every_n_steps: expected an integer >= 1"):
+            run(cfg)

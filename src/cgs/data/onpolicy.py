@@ -38,7 +38,13 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
-__all__ = ["ONPOLICY_FILE", "OnPolicyGrasps", "label_sampler_grasps", "load_onpolicy"]
+__all__ = [
+    "ONPOLICY_FILE",
+    "OnPolicyGrasps",
+    "label_sampler_grasps",
+    "load_onpolicy",
+    "object_rows",
+]
 
 log = logging.getLogger("cgs.data.onpolicy")
 
@@ -106,6 +112,22 @@ def load_onpolicy(path: str | Path) -> OnPolicyGrasps:
     return OnPolicyGrasps(arrays, samplers)
 
 
+def object_rows(n_objects: int, objects: int | None = None) -> np.ndarray:
+    """The object rows :func:`label_sampler_grasps` labels: all ``n_objects``, or ``objects``
+    of them evenly spaced over the rows (so every split keeps its share).
+
+    Raises:
+        ValueError: ``objects`` not an integer >= 1.
+    """
+    if objects is not None and (
+        isinstance(objects, bool) or int(objects) != objects or objects < 1
+    ):
+        raise ValueError(f"objects: expected an integer >= 1 or None, got {objects!r}")
+    if objects is None or objects >= n_objects:
+        return np.arange(n_objects, dtype=np.int64)
+    return np.unique(np.linspace(0, n_objects - 1, int(objects)).round().astype(np.int64))
+
+
 def _pick_examples(store: Any, obj: int, k: int, rng: np.random.Generator) -> np.ndarray:
     """``k`` example indices (split ``all``) of object row ``obj``, spread over its views."""
     a, b = int(store.example_offsets[obj]), int(store.example_offsets[obj + 1])
@@ -132,6 +154,7 @@ def label_sampler_grasps(
     workers: int = 2,
     progress: bool = True,
     snap: bool = False,
+    objects: int | None = None,
 ) -> Path:
     """Sample each shipped (or given) sampler on the store's views and shake-test its grasps.
 
@@ -150,6 +173,10 @@ def label_sampler_grasps(
         snap: the raw grasps snapped free first, as the shipped samplers score them
             (:mod:`cgs.sampling.snap`; grasps it finds no free pose for stay raw), so the
             evaluator learns from the grasps it will rank.
+        objects: label only this many objects, evenly spaced over the store's rows
+            (:func:`object_rows`; None: all). The shake test needs each object's CoACD
+            hulls, which a store rebuilt from its shipped labels has not made yet (seconds
+            to minutes per object), so a subset bounds the time.
 
     Returns:
         The path of ``onpolicy.npz``.
@@ -184,6 +211,9 @@ def label_sampler_grasps(
     }
     if snap:  # only then: folders labelled before the option resume as they are
         meta["snap"] = True
+    rows = object_rows(store.counts["objects"], objects)
+    if len(rows) < store.counts["objects"]:  # likewise
+        meta["objects"] = len(rows)
     meta_path = out / "meta.json"
     if meta_path.is_file():
         old = json.loads(meta_path.read_text())
@@ -206,8 +236,7 @@ def label_sampler_grasps(
                 GraspSampler.from_pretrained(str(s), evaluator=False, collision_check=on, snap=on)
             )
     cfg = load_sim_config(sim)
-    n_obj = store.counts["objects"]
-    bar = tqdm(range(n_obj), desc="on-policy objects", disable=not progress)
+    bar = tqdm(rows.tolist(), desc="on-policy objects", disable=not progress)
     for obj in bar:
         shard = shards / f"object_{obj:05d}.npz"
         if shard.is_file():
@@ -253,7 +282,7 @@ def label_sampler_grasps(
         if len(success):
             bar.set_postfix(held=f"{success.mean():.2f}")
     bar.close()
-    parts = [dict(np.load(shards / f"object_{o:05d}.npz")) for o in range(n_obj)]
+    parts = [dict(np.load(shards / f"object_{o:05d}.npz")) for o in rows.tolist()]
     merged = {k: np.concatenate([p[k] for p in parts]) for k in KEYS}
     merged["samplers"] = np.asarray([str(s) for s in samplers])
     final = out / ONPOLICY_FILE
@@ -263,7 +292,7 @@ def label_sampler_grasps(
     log.info(
         "%d sampler grasps of %d objects, %.1f %% held -> %s",
         len(merged["object"]),
-        n_obj,
+        len(rows),
         100 * merged["success"].mean(),
         final,
     )
@@ -284,6 +313,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int, default=2)
     p.add_argument(
+        "--objects", type=int, default=None, help="label this many objects, evenly spaced"
+    )
+    p.add_argument(
         "--snap", action="store_true", help="snap the raw grasps free first, as shipped samplers do"
     )
     a = p.parse_args(argv)
@@ -297,6 +329,7 @@ def main(argv: list[str] | None = None) -> None:
         a.seed,
         a.workers,
         snap=a.snap,
+        objects=a.objects,
     )
     print(path)
 
