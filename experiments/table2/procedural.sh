@@ -94,7 +94,27 @@ for j in shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$B100; do
     mkdir -p "$PREV4/$j"; git show "bb6b492:$RUNS/$j/per_target.csv" > "$PREV4/$j/per_target.csv"
   fi
 done
+# The rows of the weights shipped before the fifth round (commit fcf030b: vcgs on procedural650,
+# the other three networks on procedural250), as committed then.
+PREV5=runs/previous-fcf030b
+for j in shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 collision/vcgs_$B100 \
+    builtin14/vcgs_$B100 builtin14/graspnet_$B100 shipped/vcgs_constrained_budget1000 \
+    shipped/graspnet_constrained_budget1000; do
+  if git cat-file -e "fcf030b:$RUNS/$j/per_target.csv" 2>/dev/null; then
+    mkdir -p "$PREV5/$j"; git show "fcf030b:$RUNS/$j/per_target.csv" > "$PREV5/$j/per_target.csv"
+  fi
+done
 {
+  # The fifth round (graspnet, graspnet_tai, the evaluator and the re-ranker on procedural650,
+  # 2026-12-24) against the fourth (fcf030b), whose graspnet rows are the third round's networks.
+  pair $RUNS/shipped/vcgs_$B100 $PREV5/shipped/vcgs_$B100
+  pair $RUNS/shipped/graspnet_$B100 $PREV5/shipped/graspnet_$B100
+  pair $RUNS/shipped/graspnet_tai_$B100 $PREV5/shipped/graspnet_tai_$B100
+  pair $RUNS/collision/vcgs_$B100 $PREV5/collision/vcgs_$B100
+  pair $RUNS/builtin14/vcgs_$B100 $PREV5/builtin14/vcgs_$B100
+  pair $RUNS/builtin14/graspnet_$B100 $PREV5/builtin14/graspnet_$B100
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $PREV5/shipped/vcgs_constrained_budget1000
+  pair $RUNS/shipped/graspnet_constrained_budget1000 $PREV5/shipped/graspnet_constrained_budget1000
   # The fourth round (vcgs fine-tuned on procedural650, 2026-12-24) against the third (bb6b492).
   pair $RUNS/shipped/vcgs_$B100 $PREV4/shipped/vcgs_$B100
   pair $RUNS/collision/vcgs_$B100 $PREV4/collision/vcgs_$B100

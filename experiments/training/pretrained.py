@@ -54,13 +54,16 @@ learns from the trained samplers' own grasps (:data:`ONPOLICY`)."""
 
 ONPOLICY = {
     "samplers": ["vcgs", "graspnet", "graspnet_tai"],
-    "examples": 1,
+    "objects": 126,
+    "examples": 2,
     "grasps": 24,
     "snap": True,
 }
 """The evaluator's on-policy data (``python -m cgs.data.onpolicy``): each shipped sampler's raw
-grasps on ``examples`` target areas of every object of the store (one: procedural650's ~500
-objects give about as many grasps as two did on procedural250's 198), ``grasps`` per area, snapped
+grasps on ``examples`` target areas of ``objects`` objects of the store, evenly spaced over its
+rows (a quarter of procedural650's 502: the shake test needs each object's CoACD hulls, which a
+store rebuilt from its shipped labels has not made, 0.1 s to over 2 min per object on the 2 cores;
+126 x 2 areas give about as many grasps as procedural250's 198 x 2 did), ``grasps`` per area, snapped
 free as the shipped samplers score them (``snap``, :mod:`cgs.sampling.snap`; the evaluator
 shipped on 2026-12-24 learned from raw grasps, before the snap existed), shake-tested; written
 to ``<runs>/onpolicy`` (resumable) before the evaluator trains."""
@@ -167,6 +170,8 @@ def onpolicy_grasps(out: Path, env: dict[str, str], args: argparse.Namespace) ->
         str(out),
         "--samplers",
         *ONPOLICY["samplers"],
+        "--objects",
+        str(ONPOLICY["objects"]),
         "--examples",
         str(ONPOLICY["examples"]),
         "--grasps",
