@@ -137,14 +137,32 @@ def render_tabletop(
     return TabletopView(depth, labels == 0, intr, T_world_cam, T_world_obj, mesh_obj)
 
 
-def side_pixel(view: TabletopView) -> tuple[int, int]:
-    """(u, v) pixel of the object's farthest point along its own +x (a builtin mug's handle)."""
-    v_obj = view.mesh_obj.vertices
-    p_obj = v_obj[int(np.argmax(v_obj[:, 0]))]
-    T_cam_obj = np.linalg.inv(view.T_world_cam) @ view.T_world_obj
-    p = T_cam_obj[:3, :3] @ p_obj + T_cam_obj[:3, 3]
+def _inner_mask(mask: np.ndarray, margin: int) -> np.ndarray:
+    """``mask`` less the pixels within ``margin`` of its edge (neither the object's silhouette
+    nor a pixel beside one, where a target sphere would reach the table)."""
+    inner = mask.copy()
+    for _ in range(margin):
+        grown = inner.copy()
+        grown[1:] &= inner[:-1]
+        grown[:-1] &= inner[1:]
+        grown[:, 1:] &= inner[:, :-1]
+        grown[:, :-1] &= inner[:, 1:]
+        inner = grown
+    return inner if inner.any() else mask
+
+
+def side_pixel(view: TabletopView, margin: int = 2) -> tuple[int, int]:
+    """(u, v) pixel that sees the object's visible surface farthest along its own +x (a builtin
+    mug's handle), at least ``margin`` pixels inside the object's silhouette, so that the pixel
+    hits the object and not the table behind its edge."""
+    rows, cols = np.nonzero(_inner_mask(view.object_mask, margin))
     k = view.intrinsics
-    return round(k.fx * p[0] / p[2] + k.cx), round(k.fy * p[1] / p[2] + k.cy)
+    z = view.depth[rows, cols]
+    p_cam = np.stack([(cols - k.cx) * z / k.fx, (rows - k.cy) * z / k.fy, z], axis=1)
+    T_obj_cam = np.linalg.inv(view.T_world_obj) @ view.T_world_cam
+    x_obj = p_cam @ T_obj_cam[0, :3] + T_obj_cam[0, 3]
+    i = int(np.argmax(x_obj))
+    return int(cols[i]), int(rows[i])
 
 
 def top_pixel(view: TabletopView, inset: int = 3) -> tuple[int, int]:
