@@ -343,11 +343,19 @@ Full config (`.hydra/config.yaml` of the run):
     if onpolicy:
         z = np.load(Path(str(onpolicy)) / "onpolicy.npz")
         held = float(z["success"].mean())
+        meta_file = Path(str(onpolicy)) / "meta.json"
+        meta = json.loads(meta_file.read_text()) if meta_file.is_file() else {}
+        kind = "snapped" if meta.get("snap") else "raw"
+        where = (
+            f"{meta['objects']} of the store's objects, evenly spaced"
+            if meta.get("objects")
+            else "the store's objects"
+        )
         card = card.replace(
             "\n- **Commit**",
             f"\n- **And on the samplers' own grasps** (`data.onpolicy_path`, `cgs.data.onpolicy`): "
-            f"{len(z['success'])} raw grasps of {', '.join(map(str, z['samplers']))} on the "
-            f"store's views, shake-tested ({100 * held:.1f} % held), the fourth share of "
+            f"{len(z['success'])} {kind} grasps of {', '.join(map(str, z['samplers']))} on "
+            f"views of {where}, shake-tested ({100 * held:.1f} % held), the fourth share of "
             f"`data.evaluator_mix` {list(cfg.data.evaluator_mix)}."
             "\n- **Commit**",
             1,
