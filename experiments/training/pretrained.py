@@ -20,11 +20,13 @@
 
 ``--steps`` and ``--epochs`` size the run (default: :data:`EPOCHS` epochs of 100 steps of
 8 clouds x 128 grasps per model, 1.2-2.0 x 10^6 grasp examples each: what the shipped models
-got). The trainings run one after the other. With ``--init`` (stage 2 alone) the four took 50 min
-on the 2-core machine with a store build beside them (8-18 min each; the default store builds in
-about 6 min from its shipped labels, the built-in one in about 10); from nothing, stage 1 adds
-about as much again, so the whole command takes about 2 h, a loaded machine proportionally
-longer.
+got). The trainings run one after the other. With ``--init`` (stage 2 alone) on ``procedural650``
+(2026-12-24, the 2-core machine) they took vcgs 22 min, graspnet about 62 (beside other jobs),
+graspnet_tai 15 and the evaluator 28, plus the on-policy labelling's convex decompositions of its
+126 objects (40 min on a store rebuilt from its shipped labels; cached in the store after) and
+the default store's build (about 25 min from its shipped labels, the built-in one about 10);
+from nothing, stage 1 adds about an hour, so the whole command takes about 4 h, a loaded machine
+proportionally longer.
 """
 
 from __future__ import annotations
