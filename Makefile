@@ -59,7 +59,7 @@ bench-sim: setup ## Shake-test throughput (grasps/s) on a primitive and on the A
 bench-latency: setup ## Sampling + scoring time of 100-10000 grasps, paper vs one-pass network (table + JSON)
 	$(PY) experiments/models/bench_latency.py
 
-pretrained: setup ## Rebuild the shipped models from nothing, data included (about 2 h on 2 cores)
+pretrained: setup ## Rebuild the shipped models from nothing, data included (about 4 h on 2 cores; resumable)
 	$(PY) experiments/training/pretrained.py
 	$(PY) experiments/training/heldout.py
 
