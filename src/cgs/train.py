@@ -125,16 +125,16 @@ def run(cfg: DictConfig, command: str = "") -> dict[str, float]:
 
     ``data.path`` equal to ``store.path`` (the default) builds that store first when needed.
     """
-    data_path = Path(str(cfg.data.path)).expanduser()
-    if cfg.get("store") is not None and data_path == Path(str(cfg.store.path)).expanduser():
-        ensure_store(cfg.store, command)
-    cfg.data.path = str(data_path)
     every = cfg.get("checkpoint_every_n_steps")
     if every is not None and (isinstance(every, bool) or not isinstance(every, int) or every < 1):
         raise ValueError(
             f"checkpoint_every_n_steps: expected an integer >= 1 (steps between the "
             f"last.ckpt refreshes within an epoch), got {every!r}"
         )
+    data_path = Path(str(cfg.data.path)).expanduser()
+    if cfg.get("store") is not None and data_path == Path(str(cfg.store.path)).expanduser():
+        ensure_store(cfg.store, command)
+    cfg.data.path = str(data_path)
     check_resume(cfg)
     L.seed_everything(int(cfg.seed), workers=True)
     datamodule = instantiate(cfg.data)
