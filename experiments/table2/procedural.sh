@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Table II on the default benchmark set (conf/benchmark_set/default.yaml: procedural objects of
 # every family, 7 of them held out from training, free and tabletop views), with the shipped
-# weights (vcgs fine-tuned on procedural650, the others on procedural250, + builtin48 + the
-# ACRONYM mug; the third round's vcgs rows, commit bb6b492, come from git) beside the weights shipped
+# weights (all four fine-tuned on procedural650 + builtin48 + the
+# ACRONYM mug; the fourth round's rows, commit fcf030b, and the third's, bb6b492, come from git) beside the weights shipped
 # before them (commit 8866ee4: builtin48 + the mug; commit 2c33fa0: procedural100, whose rows
 # come from git and are paired below), and the shipped weights on the previous
 # default set (benchmark_set=builtin14). bash experiments/table2/procedural.sh (PAIRS_ONLY=1: only
