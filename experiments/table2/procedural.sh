@@ -79,31 +79,28 @@ pair() {
 B100=constrained_budget100
 # The rows of the weights shipped before this round (commit 2c33fa0: procedural100 + builtin48 +
 # the mug), as committed then: the same store and areas, so they pair with today's.
+from_git() { # from_git COMMIT DIR JOB...: each JOB's per_target.csv as committed in COMMIT,
+  # into DIR/JOB (a job that commit lacks is skipped)
+  local commit=$1 dir=$2; shift 2
+  for j in "$@"; do
+    if git cat-file -e "$commit:$RUNS/$j/per_target.csv" 2>/dev/null; then
+      mkdir -p "$dir/$j"; git show "$commit:$RUNS/$j/per_target.csv" > "$dir/$j/per_target.csv"
+    fi
+  done
+}
 PREV=runs/previous-2c33fa0
-for j in shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 shipped/vcgs_constrained_budget1000 norerank/vcgs_$B100 norerank/graspnet_$B100 \
-    builtin14/vcgs_$B100; do
-  if git cat-file -e "2c33fa0:$RUNS/$j/per_target.csv" 2>/dev/null; then
-    mkdir -p "$PREV/$j"; git show "2c33fa0:$RUNS/$j/per_target.csv" > "$PREV/$j/per_target.csv"
-  fi
-done
+from_git 2c33fa0 $PREV shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 \
+  shipped/vcgs_constrained_budget1000 norerank/vcgs_$B100 norerank/graspnet_$B100 builtin14/vcgs_$B100
 # The rows of the weights shipped before the fourth round (commit bb6b492: vcgs on procedural250),
 # as committed then: the same store and areas, so they pair with today's.
 PREV4=runs/previous-bb6b492
-for j in shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$B100; do
-  if git cat-file -e "bb6b492:$RUNS/$j/per_target.csv" 2>/dev/null; then
-    mkdir -p "$PREV4/$j"; git show "bb6b492:$RUNS/$j/per_target.csv" > "$PREV4/$j/per_target.csv"
-  fi
-done
+from_git bb6b492 $PREV4 shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$B100
 # The rows of the weights shipped before the fifth round (commit fcf030b: vcgs on procedural650,
 # the other three networks on procedural250), as committed then.
 PREV5=runs/previous-fcf030b
-for j in shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 collision/vcgs_$B100 \
-    builtin14/vcgs_$B100 builtin14/graspnet_$B100 shipped/vcgs_constrained_budget1000 \
-    shipped/graspnet_constrained_budget1000; do
-  if git cat-file -e "fcf030b:$RUNS/$j/per_target.csv" 2>/dev/null; then
-    mkdir -p "$PREV5/$j"; git show "fcf030b:$RUNS/$j/per_target.csv" > "$PREV5/$j/per_target.csv"
-  fi
-done
+from_git fcf030b $PREV5 shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 \
+  collision/vcgs_$B100 builtin14/vcgs_$B100 builtin14/graspnet_$B100 \
+  shipped/vcgs_constrained_budget1000 shipped/graspnet_constrained_budget1000
 {
   # The fifth round (graspnet, graspnet_tai, the evaluator and the re-ranker on procedural650,
   # 2026-12-24) against the fourth (fcf030b), whose graspnet rows are the third round's networks.
