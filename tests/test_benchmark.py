@@ -449,3 +449,14 @@ def test_the_benchmark_gives_learned_samplers_the_camera(
     np.testing.assert_allclose(res0.scores, g.scores)  # same grasps, the probability alone
     with pytest.raises(ValueError, match=r"sampler\.occlusion_weight"):
         LearnedSampler("vcgs", occlusion_weight=-1.0)
+
+
+def test_benchmark_sampler_passes_its_latent_scale(untrained_checkpoints) -> None:
+    """sampler.latent_scale reaches the GraspSampler it loads; a bad value names the key."""
+    from cgs.evaluation.samplers import LearnedSampler
+
+    ckpt, ev = untrained_checkpoints["vcgs"], untrained_checkpoints["evaluator"]
+    cooled = LearnedSampler("vcgs", str(ckpt), str(ev), refine=0, latent_scale=0.6).load()
+    assert cooled._sampler.latent_scale == 0.6
+    with pytest.raises(ValueError, match=r"sampler\.latent_scale: expected"):
+        LearnedSampler("vcgs", latent_scale=0.0)

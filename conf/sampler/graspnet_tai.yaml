@@ -36,3 +36,7 @@ rerank: true
 # training store: experiments/grasp_quality/snap/); false: the grasps as sampled. Needs
 # collision_check.
 snap: true
+# The prior's temperature: latents are drawn from N(0, latent_scale^2 I) (1: the prior the network
+# was trained against; below 1 draws nearer the decoder's well-trained centre, fewer distinct
+# grasps).
+latent_scale: 1.0

@@ -14,6 +14,7 @@ from cgs.models.components.cvae import (
     control_point_l1,
     encode_grasps,
     kl_divergence,
+    prior_latents,
 )
 
 
@@ -185,3 +186,30 @@ def test_float64_inputs_are_cast_to_the_weights_dtype() -> None:
     out64 = net(batch["points"].double(), batch["features"].double(), batch["grasps"].double())
     assert out64["grasps"].dtype == torch.float32
     torch.testing.assert_close(out64["grasps"], out["grasps"])
+
+
+@pytest.mark.parametrize("prior", ["normal", "uniform"])
+def test_latent_scale_multiplies_the_prior_draws(prior: str) -> None:
+    """The temperature scales the very codes the prior gives for the same seed."""
+    like = torch.zeros(1)
+    base = prior_latents((500, 2), prior, like, torch.Generator().manual_seed(4))
+    half = prior_latents((500, 2), prior, like, torch.Generator().manual_seed(4), scale=0.5)
+    torch.testing.assert_close(half, 0.5 * base)
+    if prior == "uniform":
+        assert half.abs().max() <= 1.0
+
+
+@pytest.mark.parametrize("bad", [0, -0.5, float("nan"), float("inf"), "0.5", True])
+def test_latent_scale_must_be_a_finite_positive_number(bad: object) -> None:
+    with pytest.raises(ValueError, match="latent_scale: expected"):
+        prior_latents((3, 2), "normal", torch.zeros(1), None, scale=bad)  # type: ignore[arg-type]
+
+
+def test_sample_with_a_latent_scale_decodes_the_scaled_codes() -> None:
+    net = GraspCVAE(in_features=1, **SMALL).eval()
+    batch = cvae_batch(1, 256, 1)
+    z = net.sample_latents(4, torch.Generator().manual_seed(1))
+    cooled = net.sample(
+        batch["points"], batch["features"], 4, torch.Generator().manual_seed(1), latent_scale=0.3
+    )
+    torch.testing.assert_close(cooled, net.sample(batch["points"], batch["features"], 4, z=0.3 * z))

@@ -105,3 +105,23 @@ def test_shipped_weights_have_their_model_card(name: str) -> None:
     for field in ("**Command**", "**Data**", "data hash", "**Commit**", "**Training time**"):
         assert field in text, f"{card.name} lacks {field}"
     assert f"file `{ckpt.name}`" in text, f"{card.name} does not name the weights it describes"
+
+
+def test_latent_scale_reaches_the_network(sampler: cgs.GraspSampler) -> None:
+    """GraspSampler(latent_scale=s) draws the same codes times s: at 1 it is the default
+    sampler bit for bit, below 1 the raw grasps (no snap, no refinement) change."""
+    if sampler.mode == "antipodal":
+        pytest.skip("no latents")
+    pts, mask = cloud(600)
+    default = sampler.sample(pts, mask, n=30, seed=2)
+    same = cgs.GraspSampler(sampler.sampler, sampler.evaluator, latent_scale=1.0)
+    np.testing.assert_array_equal(same.sample(pts, mask, n=30, seed=2).poses, default.poses)
+    cool = cgs.GraspSampler(sampler.sampler, sampler.evaluator, latent_scale=0.25)
+    assert cool.latent_scale == 0.25
+    assert not np.allclose(cool.sample(pts, mask, n=30, seed=2).poses, default.poses)
+
+
+@pytest.mark.parametrize("bad", [0, -1.0, float("nan"), "1"])
+def test_latent_scale_refuses_bad_values(sampler: cgs.GraspSampler, bad: object) -> None:
+    with pytest.raises(ValueError, match="latent_scale: expected"):
+        cgs.GraspSampler(sampler.sampler, sampler.evaluator, latent_scale=bad)

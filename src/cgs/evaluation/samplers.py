@@ -56,6 +56,8 @@ class LearnedSampler:
             points and closes on them before it is scored (``GraspSampler(snap=...)``,
             :mod:`cgs.sampling.snap`; the shipped samplers' configs turn it on). It needs
             ``collision_check``.
+        latent_scale: the CVAE's prior temperature (``GraspSampler(latent_scale=...)``): its
+            latents are drawn from N(0, latent_scale^2 I); 1 is the prior itself.
 
     Nothing is read until :meth:`load` (or the first :meth:`sample`).
     """
@@ -73,7 +75,9 @@ class LearnedSampler:
         rerank: bool = False,
         refine_rounds: int = 1,
         snap: bool = False,
+        latent_scale: float = 1.0,
     ) -> None:
+        from cgs.models.components.cvae import check_latent_scale
         from cgs.sampling.scene import check_margin
 
         if name not in LEARNED:
@@ -92,6 +96,7 @@ class LearnedSampler:
         self.occlusion_in_refinement = bool(occlusion_in_refinement)
         self.rerank = bool(rerank)
         self.snap = bool(snap)
+        self.latent_scale = check_latent_scale(latent_scale, "sampler.latent_scale")
         if (
             isinstance(refine_rounds, bool)
             or not isinstance(refine_rounds, int)
@@ -136,6 +141,7 @@ class LearnedSampler:
                 reranker=self._reranker(),
                 refine_rounds=self.refine_rounds,
                 snap=self.snap,
+                latent_scale=self.latent_scale,
             )
         else:
             for key, path in (("checkpoint", self.checkpoint), ("evaluator", self.evaluator)):
@@ -152,6 +158,7 @@ class LearnedSampler:
                 reranker=self._reranker(),
                 refine_rounds=self.refine_rounds,
                 snap=self.snap,
+                latent_scale=self.latent_scale,
             )
             self.refine = self._sampler.refine
             self.rerank = self._sampler.reranker is not None

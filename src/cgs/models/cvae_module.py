@@ -285,6 +285,7 @@ class GraspCVAEModule(GraspModule):
         num_samples: int = 100,
         generator: torch.Generator | None = None,
         chunk_size: int = 100,
+        latent_scale: float = 1.0,
     ) -> torch.Tensor:
         """Sample grasps on one cloud; see :meth:`GraspCVAE.sample` / :meth:`OnePassCVAE.sample`.
 
@@ -294,8 +295,12 @@ class GraspCVAEModule(GraspModule):
             num_samples: S.
             generator: optional RNG for the latents.
             chunk_size: copies decoded per pass (``paper`` only).
+            latent_scale: the prior's temperature: latents drawn from N(0, latent_scale^2 I)
+                (:func:`~cgs.models.components.cvae.prior_latents`); 1 is the prior.
 
         Returns:
             (S, 4, 4) grasp poses, frame F.
         """
-        return self.net.sample(points, features, num_samples, generator, chunk_size)
+        return self.net.sample(
+            points, features, num_samples, generator, chunk_size, latent_scale=latent_scale
+        )

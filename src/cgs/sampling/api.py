@@ -71,6 +71,10 @@ nearest of 35 small shifts along its closing and approach axes whose open grippe
 ``margin`` metres, holds no observed point and closes on at least 3 (picked on the validation
 objects of the default training store: ``experiments/grasp_quality/snap/``)."""
 
+SHIPPED_LATENT_SCALE = 1.0
+"""The shipped learned samplers' prior temperature (``GraspSampler(latent_scale=...)``): 1, the
+prior the networks were trained against."""
+
 SHIPPED_RERANK_TOP = 20
 """Grasps the shipped re-ranker re-orders: the best 20 on the target area of the ranking
 before it (re-ordering more of them gained less on the tuning pool: ``experiments/grasp_quality/``)."""
@@ -338,6 +342,10 @@ class GraspSampler:
             ``collision_check`` (off with it: the paper's protocol). The antipodal sampler's
             grasps are free by construction and are not moved.
         snap_margin: the snap's clearance, metres (>= 0).
+        latent_scale: a CVAE's prior temperature: its latents are drawn from
+            N(0, latent_scale^2 I) (> 0; 1 is the prior the network was trained against,
+            below 1 trades diversity for grasps nearer the decoder's well-trained centre).
+            The shipped samplers use :data:`SHIPPED_LATENT_SCALE`.
     """
 
     def __init__(
@@ -359,8 +367,10 @@ class GraspSampler:
         rerank_top: int = SHIPPED_RERANK_TOP,
         snap: bool = False,
         snap_margin: float = SHIPPED_SNAP["margin"],
+        latent_scale: float = 1.0,
     ) -> None:
         from cgs.models import GraspCVAEModule, GraspEvaluatorModule
+        from cgs.models.components.cvae import check_latent_scale
         from cgs.sampling.antipodal import AntipodalSampler
         from cgs.sampling.rerank import Reranker
 
@@ -395,6 +405,7 @@ class GraspSampler:
             raise ValueError(f"snap: expected True or False, got {snap!r}")
         self.snap = bool(snap)
         self.snap_margin = check_margin(snap_margin, "snap_margin")
+        self.latent_scale = check_latent_scale(latent_scale)
         self.refine = _check_refine(refine, evaluator is not None)
         if isinstance(refine_top, bool) or not isinstance(refine_top, numbers.Integral):
             raise ValueError(f"refine_top: expected an integer >= 1, got {refine_top!r}")
@@ -460,8 +471,9 @@ class GraspSampler:
                 (defaults :data:`SHIPPED_OCCLUSION`; they act only when :meth:`sample` is
                 given the camera), ``reranker`` (default: the shipped one,
                 :data:`RERANKER_FILE`, with the evaluator; None turns it off),
-                ``rerank_top``, ``snap`` (default True) and ``snap_margin`` (default
-                :data:`SHIPPED_SNAP`; see the class).
+                ``rerank_top``, ``snap`` (default True), ``snap_margin`` (default
+                :data:`SHIPPED_SNAP`) and ``latent_scale`` (default
+                :data:`SHIPPED_LATENT_SCALE`; see the class).
         """
         from cgs.models import load_model
         from cgs.sampling.antipodal import AntipodalSampler
@@ -477,6 +489,7 @@ class GraspSampler:
         options.setdefault("occlusion_depth", SHIPPED_OCCLUSION["depth"])
         options.setdefault("occlusion_weight", SHIPPED_OCCLUSION["weight"])
         options.setdefault("snap", True)
+        options.setdefault("latent_scale", SHIPPED_LATENT_SCALE)
         if ev is not None and "reranker" not in options:
             options["reranker"] = pretrained_file(RERANKER_FILE)
         return cls(model, ev, **options)
@@ -494,8 +507,8 @@ class GraspSampler:
             options: ``collision_check``, ``collision_margin``, ``collision_min_points``,
                 ``refine``, ``refine_top`` (no refinement unless asked), ``occlusion_*``,
                 ``reranker`` (none unless given: the shipped one weighs the shipped
-                evaluator's scores), ``rerank_top``, ``snap`` (off unless asked) and
-                ``snap_margin``.
+                evaluator's scores), ``rerank_top``, ``snap`` (off unless asked),
+                ``snap_margin`` and ``latent_scale`` (1 unless asked: the prior itself).
 
         Raises:
             FileNotFoundError, cgs.models.CheckpointError: missing, garbage or wrong-kind files.
@@ -611,7 +624,8 @@ class GraspSampler:
                 feats = None
                 if self.mode == "vcgs":
                     feats = torch.from_numpy(net_mask.astype(np.float32))[:, None]
-                g = self.sampler.sample(x, feats, n, generator=torch.Generator().manual_seed(seed))
+                gen = torch.Generator().manual_seed(seed)
+                g = self.sampler.sample(x, feats, n, generator=gen, latent_scale=self.latent_scale)
                 if self.snap and self.collision_check:
                     g, snapped = self._snap(g, obs - centroid, support, centroid)
                 scores = np.zeros(n)

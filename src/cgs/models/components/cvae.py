@@ -13,6 +13,7 @@ absolute positions in F do not matter. Grasps are ``(B, 4, 4)`` poses of the gra
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import cast
 
@@ -219,6 +220,7 @@ def prior_latents(
     prior: str,
     like: torch.Tensor,
     generator: torch.Generator | None = None,
+    scale: float = 1.0,
 ) -> torch.Tensor:
     """Latent codes of ``shape`` from the prior: N(0, I), or U[-2, 2]^L for ``"uniform"``.
 
@@ -227,11 +229,26 @@ def prior_latents(
         prior: "normal" or "uniform".
         like: a tensor whose device and dtype the codes take (a weight of the model).
         generator: optional RNG.
+        scale: the prior's temperature: the codes times ``scale`` (N(0, scale^2 I), or
+            U[-2 scale, 2 scale]^L); below 1 draws closer to the prior's centre, where the
+            decoder saw most training codes. 1 is the prior itself.
     """
+    scale = check_latent_scale(scale)
     if prior == "normal":
-        return torch.randn(shape, generator=generator, device=like.device, dtype=like.dtype)
+        z = torch.randn(shape, generator=generator, device=like.device, dtype=like.dtype)
+        return z if scale == 1.0 else z * scale
     u = torch.rand(shape, generator=generator, device=like.device, dtype=like.dtype)
-    return (2 * u - 1) * UNIFORM_PRIOR_BOUND
+    return (2 * u - 1) * (UNIFORM_PRIOR_BOUND * scale)
+
+
+def check_latent_scale(scale: object, name: str = "latent_scale") -> float:
+    """``scale`` as a float when it is a finite number > 0; else a ValueError naming ``name``."""
+    if isinstance(scale, bool) or not isinstance(scale, int | float):
+        raise ValueError(f"{name}: expected a number > 0, got {scale!r}")
+    value = float(scale)
+    if not math.isfinite(value) or value <= 0:
+        raise ValueError(f"{name}: expected a finite number > 0, got {scale!r}")
+    return value
 
 
 class CVAEBase(nn.Module):
@@ -287,12 +304,17 @@ class CVAEBase(nn.Module):
         )
 
     def _latents(
-        self, num_samples: int, z: torch.Tensor | None, generator: torch.Generator | None
+        self,
+        num_samples: int,
+        z: torch.Tensor | None,
+        generator: torch.Generator | None,
+        scale: float = 1.0,
     ) -> torch.Tensor:
-        """The (S, L) latents of :meth:`sample`: ``z`` checked, or S drawn from the prior."""
+        """The (S, L) latents of :meth:`sample`: ``z`` checked, or S drawn from the prior
+        (times ``scale``, :func:`prior_latents`)."""
         if z is None:
             shape = (int(num_samples), self.latent_size)
-            return prior_latents(shape, self.latent_prior, self.mu_head.weight, generator)
+            return prior_latents(shape, self.latent_prior, self.mu_head.weight, generator, scale)
         if z.shape != (num_samples, self.latent_size):
             raise ValueError(
                 f"z: expected shape ({num_samples}, {self.latent_size}), got {tuple(z.shape)}"
@@ -510,6 +532,7 @@ class GraspCVAE(CVAEBase):
         generator: torch.Generator | None = None,
         chunk_size: int = 100,
         z: torch.Tensor | None = None,
+        latent_scale: float = 1.0,
     ) -> torch.Tensor:
         """Sample grasps on one cloud: one decoder pass per z on a copy of the cloud (the paper).
 
@@ -524,6 +547,7 @@ class GraspCVAE(CVAEBase):
             generator: optional RNG for the latents.
             chunk_size: copies decoded per pass (bounds memory: about 40 MB per copy).
             z: optional (S, L) latents to decode instead of drawing them.
+            latent_scale: the prior's temperature for drawn latents (:func:`prior_latents`).
 
         Returns:
             (S, 4, 4) grasp poses, frame F.
@@ -532,7 +556,7 @@ class GraspCVAE(CVAEBase):
         if chunk_size < 1:
             raise ValueError(f"chunk_size: expected >= 1, got {chunk_size}")
         pc, feats, centroid = self._prepare(points, features)
-        z = self._latents(num_samples, z, generator)
+        z = self._latents(num_samples, z, generator, latent_scale)
         out = []
         with eval_mode(self):
             groupings = self.decoder.backbone.group(pc)

@@ -444,6 +444,7 @@ class OnePassCVAE(CVAEBase):
         generator: torch.Generator | None = None,
         chunk_size: int = 100,
         z: torch.Tensor | None = None,
+        latent_scale: float = 1.0,
     ) -> torch.Tensor:
         """Sample grasps on one cloud: one backbone pass, then one small decoder pass per z.
 
@@ -455,6 +456,8 @@ class OnePassCVAE(CVAEBase):
             chunk_size: unused (kept for the paper network's signature; all latents are
                 decoded in one pass).
             z: optional (S, L) latents to decode instead of drawing them.
+            latent_scale: the prior's temperature for drawn latents
+                (:func:`~cgs.models.components.cvae.prior_latents`).
 
         Returns:
             (S, 4, 4) grasp poses, frame F.
@@ -462,7 +465,7 @@ class OnePassCVAE(CVAEBase):
         points, features = one_cloud(points, features)
         with eval_mode(self):
             code, centroid = self.encode_cloud(points, features)
-            z = self._latents(num_samples, z, generator)
+            z = self._latents(num_samples, z, generator, latent_scale)
             return self.decode(code, centroid, z[None])[0]
 
 
