@@ -21,6 +21,9 @@ test_split: test
 evaluator_mix: [0.3, 0.4, 0.3]   # positives, hard negatives, simulated negatives[, on-policy]
 # The samplers' own shake-tested grasps (python -m cgs.data.onpolicy): a 4th evaluator_mix share.
 onpolicy_path: null
+# M > 0: each example also carries M points of its object's whole surface (the union of the
+# object's stored views, in the example's frame), for the CVAE's model.collision_weight.
+object_points: 0
 in_memory: false
 index_in_memory: false   # true: ~1.5x faster random reads, 20 B/example of RAM
 shuffle: true

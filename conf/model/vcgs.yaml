@@ -37,3 +37,12 @@ val_samples: 16
 val_sample_clouds: 0
 on_target_d: 0.02
 on_object_d: 0.02   # the on-target rule with the whole cloud as the area
+# Collision penalty (0: none, the paper's ELBO): collision_samples grasps per cloud decoded from
+# the prior, and the depth of the object's whole-surface points (data.object_points) inside
+# their open gripper, added to the loss times collision_weight. Needs data.object_points > 0.
+collision_weight: 0.0
+collision_samples: 32
+collision_margin: 0.0
+# With it: the same prior grasps also pay landing_weight x how far their center points lie beyond
+# on_target_d of the target area (every positive lies within it).
+landing_weight: 0.0

@@ -9,6 +9,8 @@ benchmark set. Prints, for the success rate (held / executed, pooled over the ta
 from a bootstrap that resamples targets (the same targets for both jobs, so that the objects
 and areas both samplers faced are paired), and the share of resamples where A - B <= 0; then
 both jobs' kept ratio and success rate per area-size bin (the target area's share of the cloud).
+Where both jobs shake-tested a random 10 of the kept grasps (``benchmark.random_k``), their
+success is compared the same way ("random-10 success").
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 
-def _load(run: Path) -> dict[int, tuple[float, float, float, float, str]]:
+def _load(run: Path) -> dict[int, tuple[float, float, float, float, str, float, float]]:
     path = run / "per_target.csv"
     if not path.is_file():
         raise SystemExit(f"{run}: expected a benchmark job folder with per_target.csv, found none")
@@ -32,6 +34,8 @@ def _load(run: Path) -> dict[int, tuple[float, float, float, float, str]]:
                 float(r["kept"]),
                 float(r["sampled"]),
                 r["share_bin"],
+                float(r.get("successes_random") or 0),
+                float(r.get("executed_random") or 0),
             )
             for r in csv.DictReader(f)
         }
@@ -56,13 +60,16 @@ def main() -> None:
             f"{len(set(a) ^ set(b))} not shared): expected the same benchmark set"
         )
     keys = sorted(a)
-    A = np.array([a[k][:4] for k in keys])
-    B = np.array([b[k][:4] for k in keys])
+    A = np.array([(*a[k][:4], *a[k][5:]) for k in keys])
+    B = np.array([(*b[k][:4], *b[k][5:]) for k in keys])
     bins = np.array([a[k][4] for k in keys])
     rng = np.random.default_rng(args.seed)
     idx = rng.integers(0, len(keys), size=(args.resamples, len(keys)))
     print(f"{args.run_a.name} (A) vs {args.run_b.name} (B), {len(keys)} paired targets")
-    for name, num, den in (("success", 0, 1), ("kept", 2, 3)):
+    rows = [("success", 0, 1), ("kept", 2, 3)]
+    if A[:, 5].sum() > 0 and B[:, 5].sum() > 0:  # both jobs shake-tested a random 10 too
+        rows.append(("random-10 success", 4, 5))
+    for name, num, den in rows:
         ra, rb = _rate(A, num, den), _rate(B, num, den)
         diff = ra - rb
         boot = _rate(A, num, den, idx) - _rate(B, num, den, idx)

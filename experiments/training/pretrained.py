@@ -89,6 +89,28 @@ so its last checkpoint was a random point of that swing; the decay settles it. 0
 The on-policy data of the evaluator (:data:`ONPOLICY`) comes from the samplers shipped when it
 runs."""
 
+COLLISION = {
+    "vcgs": {
+        "epochs": 10,
+        "constant_epochs": 3,
+        "weight": 0.5,
+        "landing_weight": 10.0,
+        "object_points": 1024,
+    }
+}
+"""A third stage per model (run folder ``<runs>/<model>_collision``), from the settle stage's
+last weights: the collision penalty (``model.collision_weight``: prior-sampled grasps' depth in
+the object's whole surface, ``data.object_points`` points of the union of its stored views) at
+the model's ``lr`` for ``constant_epochs``, then decaying over the rest. Before it, 89 % of the
+shipped vcgs's prior grasps held points of their object's whole surface, while 0.7 % of the
+store's positives do (a training batch of ``procedural650``, 2026-12-24). The weight 0.5 makes
+the penalty about as large as the reconstruction term at the start (penetration 0.27 per grasp
+against a reconstruction error of 0.096). Alone it moved half the sampled grasps off the
+object within an epoch (validation on-target share 0.92 -> 0.46), so the same prior grasps also
+pay ``landing_weight`` times how far their center points lie beyond 2 cm of the target area
+(``model.landing_weight``; every positive lies within it). ``--epochs`` skips it, as it skips
+``SETTLE``."""
+
 STAGE1 = ["train_store=builtin48"]
 """Stage 1 (skipped with ``--init``): each network first learns on the 48 built-in objects
 and the mug alone. From scratch on the procedural store the CVAEs collapse onto the mean grasp
@@ -279,7 +301,7 @@ def write_card(
     extra: list[dict] | None = None,
     load: str = "not recorded",
     init: Path | None = None,
-    before: list[str] | None = None,
+    before: list[list[str]] | None = None,
 ) -> None:
     from omegaconf import OmegaConf
 
@@ -310,10 +332,12 @@ def write_card(
         for e in extra
     )
     before_line = ""
-    if before:
-        before_line = (
-            f"\n  after the main stage `{shlex.join(before)}` (its last weights are the "
-            "`init_weights` above; `SETTLE` in `experiments/training/pretrained.py`)"
+    for k, earlier in enumerate(reversed(before or [])):
+        stage = "the main stage" if k == len(before or []) - 1 else "the stage"
+        before_line += (
+            f"\n  {'after' if k == 0 else 'which ran after'} {stage} `{shlex.join(earlier)}` "
+            "(its last weights are the `init_weights` of the command above it; `SETTLE` and "
+            "`COLLISION` in `experiments/training/pretrained.py`)"
         )
     card = f"""# Model card: {name} (cgs pretrained model)
 
@@ -450,14 +474,14 @@ def main() -> None:
         cmd = [*train_command(name, run_dir, args), f"init_weights={init}"]
         fit(name, run_dir, cmd, env)
         seconds = float((run_dir / "train_seconds.txt").read_text())
-        before = None
+        before: list[list[str]] = []
         if SETTLE.get(name) and not args.epochs:
             # The last stage at a decaying learning rate (see SETTLE), from the main stage.
             settle = Path(args.runs) / f"{name}_settle"
             settle_args = argparse.Namespace(**vars(args))
             settle_args.epochs = SETTLE[name]
             main_last = run_dir / "checkpoints" / "last.ckpt"
-            before, init = cmd, main_last
+            before, init = [cmd], main_last
             cmd = [
                 *train_command(name, settle, settle_args),
                 f"init_weights={main_last}",
@@ -467,6 +491,26 @@ def main() -> None:
             fit(name, settle, cmd, env)
             seconds += float((settle / "train_seconds.txt").read_text())
             run_dir = settle
+        if name in COLLISION and not args.epochs:
+            # The collision penalty from the last weights so far (see COLLISION).
+            c = COLLISION[name]
+            stage_dir = Path(args.runs) / f"{name}_collision"
+            stage_args = argparse.Namespace(**vars(args))
+            stage_args.epochs = c["epochs"]
+            last = run_dir / "checkpoints" / "last.ckpt"
+            before, init = [*before, cmd], last
+            cmd = [
+                *train_command(name, stage_dir, stage_args),
+                f"init_weights={last}",
+                f"model.constant_epochs={c['constant_epochs']}",
+                f"model.decay_epochs={c['epochs'] - c['constant_epochs']}",
+                f"model.collision_weight={c['weight']}",
+                f"model.landing_weight={c['landing_weight']}",
+                f"data.object_points={c['object_points']}",
+            ]
+            fit(name, stage_dir, cmd, env)
+            seconds += float((stage_dir / "train_seconds.txt").read_text())
+            run_dir = stage_dir
         model = load_model(run_dir / "checkpoints" / "last.ckpt")
         export_checkpoint(model, REPO / "src" / "cgs" / "pretrained" / f"{name}.ckpt")
         from omegaconf import OmegaConf

@@ -175,3 +175,33 @@ def test_mesh_stores_hash_the_decomposition(hydra_ctx, monkeypatch) -> None:
     monkeypatch.setattr(objects_mod, "MESH_DECOMPOSITION", "another")
     assert config_hash(mesh) != before[0]
     assert config_hash(builtin) == before[1]
+
+
+def test_object_points_are_the_whole_surface_in_the_view_frame(geo_store: Path) -> None:
+    """Each view's own points lie on the union the store returns (in the object frame), and
+    the batch serves that union in the example's (centred camera) frame."""
+    from scipy.spatial import cKDTree
+
+    s = CongStore(geo_store)
+    surface = s.object_points(0, 2048)
+    assert surface.shape == (2048, 3) and surface.dtype == np.float32
+    np.testing.assert_array_equal(surface, s.object_points(0, 2048))  # seeded by the row
+    tree = cKDTree(surface)
+    # Every view of object 0 (from different sides) lies on it, to within the points' spacing.
+    for v in range(int(s.view_offsets[0]), int(s.view_offsets[1])):
+        pts, T = s.view(v)
+        obj_frame = (np.linalg.inv(T.astype(np.float64)) @ np.c_[pts, np.ones(len(pts))].T).T
+        assert np.median(tree.query(obj_frame[:, :3])[0]) < 0.01
+    b = _batch(geo_store, "vcgs", center=False, shuffle=False, object_points=512)
+    assert b["object_points"].shape == (B, 512, 3)
+    ex = CongStore(geo_store, split="train")[0]
+    want = s.object_points(ex["object_id"], 512).astype(np.float64)
+    T = ex["T_cam_obj"].astype(np.float64)
+    np.testing.assert_allclose(
+        b["object_points"][0].numpy(), want @ T[:3, :3].T + T[:3, 3], atol=1e-5
+    )
+    assert "object_points" not in _batch(geo_store, "vcgs")
+    with pytest.raises(ValueError, match=r"data\.object_points: expected >= 0"):
+        CongDataModule(path=str(geo_store), object_points=-1)
+    with pytest.raises(ValueError, match="n: expected an integer >= 1"):
+        s.object_points(0, 0)

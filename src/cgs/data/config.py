@@ -613,6 +613,9 @@ class DataConfig:
         onpolicy_path: the samplers' own shake-tested grasps on ``path``'s objects
             (:mod:`cgs.data.onpolicy`), served in evaluator mode as the fourth
             ``evaluator_mix`` share; None serves the store's candidates only.
+        object_points: M > 0 serves ``object_points``, M points of each example's whole
+            object surface (the union of its stored views) in the example's frame, for the
+            CVAE's ``model.collision_weight``; 0 (default) serves none.
     """
 
     _target_: str = "cgs.data.datamodule.CongDataModule"
@@ -634,9 +637,11 @@ class DataConfig:
     grasps_per_example: int = 1
     extra_paths: list[str] = field(default_factory=list)
     onpolicy_path: str | None = None
+    object_points: int = 0
 
     def __post_init__(self) -> None:
         _choice("data", "mode", self.mode, MODES)
+        _non_negative("data", object_points=self.object_points)
         if isinstance(self.extra_paths, str) or any(
             not isinstance(p, str) or not p for p in self.extra_paths
         ):

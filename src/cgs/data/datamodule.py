@@ -26,6 +26,9 @@ key              shape, dtype          meaning
 ``object_id``    (B,) int64            object row in the store
 ``example_id``   (B,) int64            example index within the split
 ``offset``       (B, 3) float32        what was subtracted (camera frame = points + offset)
+``object_points`` (B, M, 3) float32    with ``object_points`` M > 0 only: the object's whole
+                                       surface (the union of its stored views,
+                                       :meth:`CongStore.object_points`), this view's frame
 ===============  ====================  =====================================================
 
 The G grasps of an example come from one store read: the example's own positives (read with
@@ -83,6 +86,8 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
         grasps_per_example: G, grasps served per example (1 keeps the (4, 4) shape).
         onpolicy_path: labelled sampler grasps of this store (:mod:`cgs.data.onpolicy`),
             served as a fourth evaluator kind; ``evaluator_mix`` then has four shares.
+        object_points: M > 0 adds ``object_points``: M points of the object's whole surface
+            in the example's frame (for the CVAE's collision penalty); 0 leaves them out.
     """
 
     def __init__(
@@ -96,7 +101,11 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
         index_in_memory: bool = False,
         grasps_per_example: int = 1,
         onpolicy_path: str | None = None,
+        object_points: int = 0,
     ) -> None:
+        if int(object_points) < 0:
+            raise ValueError(f"object_points: expected an integer >= 0, got {object_points}")
+        self.object_points = int(object_points)
         if int(grasps_per_example) < 1:
             raise ValueError(f"grasps_per_example: expected >= 1, got {grasps_per_example}")
         self.grasps_per_example = int(grasps_per_example)
@@ -225,6 +234,10 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
             example_id=torch.tensor(int(i), dtype=torch.int64),
             offset=torch.from_numpy(np.asarray(offset, np.float32)),
         )
+        if self.object_points:
+            surface = self.store.object_points(obj, self.object_points).astype(np.float64)
+            cam = surface @ T[:3, :3].T.astype(np.float64) + T[:3, 3] - offset
+            out["object_points"] = torch.from_numpy(cam.astype(np.float32))
         return out
 
 
@@ -309,6 +322,7 @@ class CongDataModule(L.LightningDataModule):
                     c.index_in_memory,
                     c.grasps_per_example,
                     onpolicy if k == 0 and c.mode == "evaluator" else None,
+                    c.object_points,
                 )
                 for k, path in enumerate([c.path, *c.extra_paths])
             ]

@@ -100,6 +100,23 @@ class GraspCVAEModule(GraspModule):
         val_sample_clouds: clouds per validation batch sampled on (0: all of them).
         on_target_d: a sampled grasp is on the target area within this distance, metres.
         on_object_d: a sampled grasp is on the object within this distance, metres.
+        collision_weight: weight of the collision penalty (``fast`` only; 0: none, the
+            paper's ELBO): ``collision_samples`` grasps per cloud decoded from prior latents
+            (what sampling gives), and the depth of the object's whole-surface points
+            (``data.object_points``) inside their open gripper's boxes, summed per grasp
+            (:func:`gripper_penetration`, per 1024 points) and averaged, is added to the loss.
+            The unseen side of a view is in those points, so the network learns to keep its
+            grasps out of what it cannot see. Logs ``*/penetration`` and
+            ``*/collides_object`` (the share of those grasps holding any point).
+        collision_samples: prior grasps per cloud for the penalty.
+        collision_margin: the gripper boxes grown by this many metres for the penalty.
+        landing_weight: with the collision penalty, the weight of a second one on the same
+            prior grasps: how far (metres) each one's center point lies beyond ``on_target_d``
+            of the target area (vcgs, tai; of the cloud within ``on_object_d`` for graspnet),
+            averaged. Every positive lands there, so it costs them nothing; without it the
+            collision penalty alone moves half the sampled grasps off the object within an
+            epoch (``procedural650``, 2026-12-24: validation on-target share 0.92 -> 0.46).
+            Logs ``*/off_target`` (the mean distance beyond).
         format_version: checkpoint format (set by the code, not by users).
     """
 
@@ -133,12 +150,33 @@ class GraspCVAEModule(GraspModule):
         val_sample_clouds: int = 0,
         on_target_d: float = 0.02,
         on_object_d: float = 0.02,
+        collision_weight: float = 0.0,
+        collision_samples: int = 32,
+        collision_margin: float = 0.0,
+        landing_weight: float = 0.0,
         format_version: int = FORMAT_VERSION,
     ) -> None:
         hp = plain_hparams(locals())
         super().__init__()
         if kl_weight < 0:
             raise ValueError(f"kl_weight: expected >= 0, got {kl_weight}")
+        if (
+            not collision_weight >= 0
+            or not collision_margin >= 0
+            or collision_samples < 1
+            or not landing_weight >= 0
+        ):
+            raise ValueError(
+                "collision_weight, collision_margin, collision_samples, landing_weight: expected "
+                f">= 0, >= 0, >= 1, >= 0, got {collision_weight}, {collision_margin}, "
+                f"{collision_samples}, {landing_weight}"
+            )
+        if collision_weight > 0 and arch != "fast":
+            raise ValueError(
+                f"collision_weight: the collision penalty needs arch 'fast' (one backbone pass "
+                f"serves the prior grasps), got arch {arch!r} with collision_weight "
+                f"{collision_weight}"
+            )
         if val_samples < 0 or val_sample_clouds < 0 or num_points < 1:
             raise ValueError(
                 "val_samples, val_sample_clouds, num_points: expected >= 0, >= 0, >= 1, got "
@@ -188,12 +226,43 @@ class GraspCVAEModule(GraspModule):
         self._check_batch(batch)
         grasps = batch["grasps"]
         g4 = grasps[:, None] if grasps.ndim == 3 else grasps
-        out = self(batch["points"], batch["features"], g4)
+        weight = float(self.hparams.get("collision_weight", 0.0))
+        if weight > 0:
+            if "object_points" not in batch:
+                raise KeyError(
+                    "batch: model.collision_weight > 0 needs 'object_points' (the object's "
+                    "whole surface): set data.object_points, e.g. 1024"
+                )
+            assert isinstance(self.net, OnePassCVAE)
+            out = self.net(
+                batch["points"],
+                batch["features"],
+                g4,
+                num_prior=int(self.hparams.get("collision_samples", 32)),
+            )
+            prior = out.pop("prior_grasps")
+        else:
+            out = self(batch["points"], batch["features"], g4)
         terms = self.net.loss(
             {k: v.reshape(-1, *v.shape[2:]) for k, v in out.items()},
             g4.reshape(-1, 4, 4),
             float(self.hparams["kl_weight"]),
         )
+        if weight > 0:
+            surface = batch["object_points"]
+            depth = gripper_penetration(
+                prior,
+                surface,
+                str(self.hparams["gripper"]),
+                float(self.hparams.get("collision_margin", 0.0)),
+            ) * (1024.0 / surface.shape[1])
+            terms["penetration"] = depth.mean()
+            terms["collides_object"] = (depth.detach() > 0).float().mean()
+            terms["loss"] = terms["loss"] + weight * terms["penetration"]
+            landing = float(self.hparams.get("landing_weight", 0.0))
+            if landing > 0:
+                terms["off_target"] = self._off_target(batch, prior)
+                terms["loss"] = terms["loss"] + landing * terms["off_target"]
         b = int(g4.shape[0] * g4.shape[1])
         on_step = stage == "train"
         for name, value in terms.items():
@@ -207,6 +276,24 @@ class GraspCVAEModule(GraspModule):
                 sync_dist=True,
             )
         return terms["loss"]
+
+    def _off_target(self, batch: dict[str, Any], grasps: torch.Tensor) -> torch.Tensor:
+        """Mean distance (metres) of the (B, S) grasps' center points beyond ``on_target_d``
+        of the target area of the view (graspnet: beyond ``on_object_d`` of the view)."""
+        view = batch["view_points"] if "view_points" in batch else batch["points"]
+        if self.input_mode == "graspnet":
+            area = torch.ones(view.shape[:2], dtype=torch.bool, device=view.device)
+            d = float(self.hparams["on_object_d"])
+        else:
+            area = batch.get("view_mask", batch.get("target_mask"))
+            if area is None:
+                raise KeyError("batch: model.landing_weight needs 'view_mask' or 'target_mask'")
+            area = area.bool()
+            d = float(self.hparams["on_target_d"])
+        centres = center_points(grasps, str(self.hparams["gripper"]))  # (B, S, 3)
+        dist = torch.cdist(centres, view.to(centres.dtype))
+        dist = dist.masked_fill(~area[:, None, :], float("inf")).amin(-1)
+        return (dist - d).clamp_min(0).mean()
 
     def training_step(self, batch: dict[str, Any], batch_idx: int) -> torch.Tensor:
         """One optimisation step's loss; logs ``train/loss``, ``train/recon``, ``train/kl``."""

@@ -170,6 +170,7 @@ class CongStore:
         self._obj_grasps = _LRU(cache_blocks)
         self._views = _LRU(cache_blocks)
         self._valid = _LRU(cache_blocks)
+        self._surfaces: dict[tuple[int, int], np.ndarray] = {}
 
     def __len__(self) -> int:
         return int(self._cum[-1])
@@ -340,6 +341,33 @@ class CongStore:
                 np.asarray(self._read("views/T_cam_obj", v)),
             ),
         )
+
+    def object_points(self, obj: int, n: int = 1024) -> np.ndarray:
+        """(n, 3) float32 points of object row ``obj``'s whole surface as the store saw it, in
+        the object frame: the union of all its views (each taken back through its
+        ``T_cam_obj``), ``n`` of them drawn without replacement by a generator seeded with the
+        row (the same points on every call). The unseen side of one view is seen by others,
+        so a gripper that holds none of these points misses the object on every side that
+        any view saw (the CVAE's ``model.collision_weight`` penalty).
+
+        Raises:
+            ValueError: ``n`` is not an integer >= 1, or the object has no view points.
+        """
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+            raise ValueError(f"n: expected an integer >= 1, got {n!r}")
+        key = (int(obj), int(n))
+        if key not in self._surfaces:
+            parts = []
+            for v in range(int(self.view_offsets[obj]), int(self.view_offsets[obj + 1])):
+                points, T = self.view(v)
+                inv = np.linalg.inv(T.astype(np.float64))
+                parts.append(points.astype(np.float64) @ inv[:3, :3].T + inv[:3, 3])
+            if not parts:
+                raise ValueError(f"object row {obj} of {self.path} has no view points")
+            union = np.concatenate(parts)
+            pick = np.random.default_rng(int(obj)).choice(len(union), n, replace=len(union) < n)
+            self._surfaces[key] = union[pick].astype(np.float32)
+        return self._surfaces[key]
 
     def view_plane(self, v: int) -> np.ndarray | None:
         """(4,) float32 table plane ``[a, b, c, d]`` of view row ``v``, camera frame, unit

@@ -387,6 +387,7 @@ class OnePassCVAE(CVAEBase):
         features: torch.Tensor | None,
         grasps: torch.Tensor,
         generator: torch.Generator | None = None,
+        num_prior: int = 0,
     ) -> dict[str, torch.Tensor]:
         """Reconstruct G grasps per cloud through the posterior (z = mu in eval mode).
 
@@ -394,15 +395,23 @@ class OnePassCVAE(CVAEBase):
             points: (B, N, 3) points, frame F.
             features: (B, N, C) per-point features (None when C = 0).
             grasps: (B, G, 4, 4) target grasps, frame F.
-            generator: optional RNG for the reparameterisation noise.
+            generator: optional RNG for the reparameterisation noise and the prior draws.
+            num_prior: S > 0 also decodes S latents per cloud drawn from the prior, with
+                gradients, on the same backbone pass (``prior_grasps``: what sampling gives,
+                for a penalty on it).
 
         Returns:
-            ``grasps`` (B, G, 4, 4) reconstructions in F, ``mu``, ``logvar``, ``z`` (B, G, L).
+            ``grasps`` (B, G, 4, 4) reconstructions in F, ``mu``, ``logvar``, ``z`` (B, G, L);
+            with ``num_prior``, ``prior_grasps`` (B, S, 4, 4).
         """
         code, centroid = self.encode_cloud(points, features)
         mu, logvar = self.encode(code, centroid, grasps)
         z = reparameterize(mu, logvar, self.training, generator)
-        return {"grasps": self.decode(code, centroid, z), "mu": mu, "logvar": logvar, "z": z}
+        out = {"grasps": self.decode(code, centroid, z), "mu": mu, "logvar": logvar, "z": z}
+        if num_prior > 0:
+            zp = self.sample_latents((points.shape[0], int(num_prior)), generator)
+            out["prior_grasps"] = self.decode(code, centroid, zp)
+        return out
 
     def sample_latents(
         self, shape: tuple[int, ...], generator: torch.Generator | None = None
