@@ -37,3 +37,10 @@ val_samples: 16
 val_sample_clouds: 0
 on_target_d: 0.02
 on_object_d: 0.02   # the on-target rule with the whole cloud as the area
+# Collision penalty (0: none, the paper's ELBO; see conf/model/vcgs.yaml): prior grasps' depth in
+# the object's whole surface (data.object_points), and how far they land beyond on_object_d of
+# the cloud (graspnet) or on_target_d of the area (graspnet_tai).
+collision_weight: 0.0
+collision_samples: 32
+collision_margin: 0.0
+landing_weight: 0.0

@@ -38,5 +38,5 @@ rerank: true
 snap: true
 # The prior's temperature: latents are drawn from N(0, latent_scale^2 I) (1: the prior the network
 # was trained against; below 1 draws nearer the decoder's well-trained centre, fewer distinct
-# grasps).
-latent_scale: 1.0
+# grasps). 0.75 as shipped: picked on benchmark_set=tune (experiments/grasp_quality/latent/).
+latent_scale: 0.75

@@ -2,7 +2,7 @@
 # Picks the shipped samplers' prior temperature (sampler.latent_scale: latents drawn from
 # N(0, s^2 I)) on the tuning set (conf/benchmark_set/tune.yaml, master seed 3000), never on the
 # default benchmark set: each learned sampler as shipped, budget 100, 200 areas, at s = 1 (the
-# prior), 0.75 and 0.5, paired over the same areas. Resumable (finished jobs are kept).
+# prior) and 0.75 (SCALES=1.0,0.75,0.5 adds more), paired over the same areas. Resumable.
 # bash experiments/grasp_quality/latent.sh            (SAMPLERS="vcgs" for one sampler)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -10,7 +10,7 @@ PY=${PY:-.venv/bin/python}
 export MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=100000000000 WANDB_MODE=offline
 HERE=experiments/grasp_quality
 OUT=$HERE/latent
-SCALES=${SCALES:-1.0,0.75,0.5}
+SCALES=${SCALES:-1.0,0.75}
 for s in ${SAMPLERS:-vcgs graspnet graspnet_tai}; do
   "$PY" -m cgs.benchmark -m benchmark_set=tune sampler=$s sampler.latent_scale=$SCALES \
     mode=constrained budget=100 benchmark.num_areas=200 progress=false hydra.sweep.dir=$OUT \

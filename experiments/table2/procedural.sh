@@ -32,7 +32,9 @@ bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER (PAIRS_O
 }
 # The shipped samplers as a user gets them (raw grasps snapped free, collision-aware ranking,
 # the occlusion cost with the camera known, 5 refinement steps, the re-ranker).
-bench shipped sampler=vcgs,graspnet,graspnet_tai mode=constrained budget=100 $AREAS benchmark.random_k=0
+# SHIPPED_SAMPLERS / B14_SAMPLERS=vcgs rerun only the samplers whose weights changed (the sixth
+# round: vcgs alone; the others' folders keep their rows).
+bench shipped sampler=${SHIPPED_SAMPLERS:-vcgs,graspnet,graspnet_tai} mode=constrained budget=100 $AREAS benchmark.random_k=0
 # The same without the snap (cgs.sampling.snap: sampler.snap=false), the ranking before it.
 bench nosnap sampler=vcgs,graspnet,graspnet_tai mode=constrained budget=100 $AREAS benchmark.random_k=0 \
   sampler.snap=false
@@ -56,7 +58,7 @@ bench before sampler=vcgs sampler.checkpoint="$OLD/vcgs.ckpt" sampler.evaluator=
   mode=constrained budget=100 $AREAS benchmark.random_k=0
 # The shipped weights on the previous default set (all of its 419 areas), with and without the
 # re-ranker.
-bench builtin14 benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 benchmark.random_k=0
+bench builtin14 benchmark_set=builtin14 sampler=${B14_SAMPLERS:-vcgs,graspnet} mode=constrained budget=100 benchmark.random_k=0
 bench builtin14_nosnap benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 \
   benchmark.random_k=0 sampler.snap=false
 bench builtin14_norerank benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 \
@@ -101,7 +103,17 @@ PREV5=runs/previous-fcf030b
 from_git fcf030b $PREV5 shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 \
   collision/vcgs_$B100 builtin14/vcgs_$B100 builtin14/graspnet_$B100 \
   shipped/vcgs_constrained_budget1000 shipped/graspnet_constrained_budget1000
+# The rows of the weights shipped before the sixth round (commit 4c8b0f0: vcgs without the
+# collision penalty), as committed then.
+PREV6=runs/previous-4c8b0f0
+from_git 4c8b0f0 $PREV6 shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$B100 \
+  shipped/vcgs_constrained_budget1000
 {
+  # The sixth round (vcgs with the collision penalty, 2026-12-24) against the fifth (4c8b0f0).
+  pair $RUNS/shipped/vcgs_$B100 $PREV6/shipped/vcgs_$B100
+  pair $RUNS/collision/vcgs_$B100 $PREV6/collision/vcgs_$B100
+  pair $RUNS/builtin14/vcgs_$B100 $PREV6/builtin14/vcgs_$B100
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $PREV6/shipped/vcgs_constrained_budget1000
   # The fifth round (graspnet, graspnet_tai, the evaluator and the re-ranker on procedural650,
   # 2026-12-24) against the fourth (fcf030b), whose graspnet rows are the third round's networks.
   pair $RUNS/shipped/vcgs_$B100 $PREV5/shipped/vcgs_$B100

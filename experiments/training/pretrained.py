@@ -89,27 +89,18 @@ so its last checkpoint was a random point of that swing; the decay settles it. 0
 The on-policy data of the evaluator (:data:`ONPOLICY`) comes from the samplers shipped when it
 runs."""
 
-COLLISION = {
-    "vcgs": {
-        "epochs": 10,
-        "constant_epochs": 3,
-        "weight": 0.5,
-        "landing_weight": 10.0,
-        "object_points": 1024,
-    }
-}
-"""A third stage per model (run folder ``<runs>/<model>_collision``), from the settle stage's
-last weights: the collision penalty (``model.collision_weight``: prior-sampled grasps' depth in
-the object's whole surface, ``data.object_points`` points of the union of its stored views) at
-the model's ``lr`` for ``constant_epochs``, then decaying over the rest. Before it, 89 % of the
-shipped vcgs's prior grasps held points of their object's whole surface, while 0.7 % of the
-store's positives do (a training batch of ``procedural650``, 2026-12-24). The weight 0.5 makes
-the penalty about as large as the reconstruction term at the start (penetration 0.27 per grasp
-against a reconstruction error of 0.096). Alone it moved half the sampled grasps off the
-object within an epoch (validation on-target share 0.92 -> 0.46), so the same prior grasps also
-pay ``landing_weight`` times how far their center points lie beyond 2 cm of the target area
-(``model.landing_weight``; every positive lies within it). ``--epochs`` skips it, as it skips
-``SETTLE``."""
+COLLISION: dict[str, dict[str, float]] = {}
+"""An optional third stage per model (run folder ``<runs>/<model>_collision``), from the settle
+stage's last weights: the collision penalty (``model.collision_weight``: prior-sampled grasps'
+depth in the object's whole surface, ``data.object_points`` points of the union of its stored
+views; ``model.landing_weight``: how far their center points land beyond 2 cm of the target
+area) at the model's ``lr`` for ``constant_epochs``, then decaying over the rest of ``epochs``.
+Empty as shipped. Tried for vcgs on 2026-12-24 as ``{"epochs": 10, "constant_epochs": 3,
+"weight": 0.5, "landing_weight": 10.0, "object_points": 1024}`` (12.2 min): the validation share
+of sampled grasps holding points of the view fell from 0.84 to 0.41 and the on-target share rose
+from 0.92 to 0.99, but on the tuning set the shake test held fewer of its grasps (top 10 and
+random 10: ``experiments/grasp_quality/collision/``): they traded collisions for grasps that
+close on nothing, so it was not shipped. ``--epochs`` skips it, as it skips ``SETTLE``."""
 
 STAGE1 = ["train_store=builtin48"]
 """Stage 1 (skipped with ``--init``): each network first learns on the 48 built-in objects
@@ -496,14 +487,14 @@ def main() -> None:
             c = COLLISION[name]
             stage_dir = Path(args.runs) / f"{name}_collision"
             stage_args = argparse.Namespace(**vars(args))
-            stage_args.epochs = c["epochs"]
+            stage_args.epochs = int(c["epochs"])
             last = run_dir / "checkpoints" / "last.ckpt"
             before, init = [*before, cmd], last
             cmd = [
                 *train_command(name, stage_dir, stage_args),
                 f"init_weights={last}",
-                f"model.constant_epochs={c['constant_epochs']}",
-                f"model.decay_epochs={c['epochs'] - c['constant_epochs']}",
+                f"model.constant_epochs={int(c['constant_epochs'])}",
+                f"model.decay_epochs={int(c['epochs'] - c['constant_epochs'])}",
                 f"model.collision_weight={c['weight']}",
                 f"model.landing_weight={c['landing_weight']}",
                 f"data.object_points={c['object_points']}",

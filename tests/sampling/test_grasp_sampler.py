@@ -125,3 +125,19 @@ def test_latent_scale_reaches_the_network(sampler: cgs.GraspSampler) -> None:
 def test_latent_scale_refuses_bad_values(sampler: cgs.GraspSampler, bad: object) -> None:
     with pytest.raises(ValueError, match="latent_scale: expected"):
         cgs.GraspSampler(sampler.sampler, sampler.evaluator, latent_scale=bad)
+
+
+@pytest.mark.parametrize("name", ["vcgs", "graspnet", "graspnet_tai"])
+def test_shipped_latent_scale_is_the_benchmark_configs(name: str) -> None:
+    """The API's shipped temperature and the benchmark's sampler config agree, so the figures
+    of conf/sampler/<name>.yaml are those of GraspSampler.from_pretrained(name)."""
+    from omegaconf import OmegaConf
+
+    from cgs.sampling.api import SHIPPED_LATENT_SCALE
+
+    if not pretrained_path(name).is_file():
+        pytest.skip("shipped weights missing")
+    conf = Path(cgs.__file__).parent / "conf" / "sampler" / f"{name}.yaml"
+    assert OmegaConf.load(conf).latent_scale == SHIPPED_LATENT_SCALE[name]
+    assert cgs.GraspSampler.from_pretrained(name).latent_scale == SHIPPED_LATENT_SCALE[name]
+    assert cgs.GraspSampler.from_pretrained(name, latent_scale=1.0).latent_scale == 1.0

@@ -71,9 +71,11 @@ nearest of 35 small shifts along its closing and approach axes whose open grippe
 ``margin`` metres, holds no observed point and closes on at least 3 (picked on the validation
 objects of the default training store: ``experiments/grasp_quality/snap/``)."""
 
-SHIPPED_LATENT_SCALE = 1.0
-"""The shipped learned samplers' prior temperature (``GraspSampler(latent_scale=...)``): 1, the
-prior the networks were trained against."""
+SHIPPED_LATENT_SCALE = {"vcgs": 0.75, "graspnet": 1.0, "graspnet_tai": 1.0}
+"""The shipped learned samplers' prior temperature (``GraspSampler(latent_scale=...)``), picked
+on the tuning set at budget 100 (``experiments/grasp_quality/latent/``): a cooler prior where it
+raised the success of a random 10 of the kept grasps without lowering the top 10's by more than
+a point; 1 (the prior the networks were trained against) elsewhere."""
 
 SHIPPED_RERANK_TOP = 20
 """Grasps the shipped re-ranker re-orders: the best 20 on the target area of the ranking
@@ -489,7 +491,7 @@ class GraspSampler:
         options.setdefault("occlusion_depth", SHIPPED_OCCLUSION["depth"])
         options.setdefault("occlusion_weight", SHIPPED_OCCLUSION["weight"])
         options.setdefault("snap", True)
-        options.setdefault("latent_scale", SHIPPED_LATENT_SCALE)
+        options.setdefault("latent_scale", SHIPPED_LATENT_SCALE[name])
         if ev is not None and "reranker" not in options:
             options["reranker"] = pretrained_file(RERANKER_FILE)
         return cls(model, ev, **options)
