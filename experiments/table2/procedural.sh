@@ -32,8 +32,8 @@ bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER (PAIRS_O
 }
 # The shipped samplers as a user gets them (raw grasps snapped free, collision-aware ranking,
 # the occlusion cost with the camera known, 5 refinement steps, the re-ranker).
-# SHIPPED_SAMPLERS / B14_SAMPLERS=vcgs rerun only the samplers whose weights changed (the sixth
-# round: vcgs alone; the others' folders keep their rows).
+# SHIPPED_SAMPLERS / SHIPPED1000_SAMPLERS / B14_SAMPLERS=vcgs rerun only the samplers whose
+# weights or settings changed (the sixth round: vcgs alone; the others' folders keep their rows).
 bench shipped sampler=${SHIPPED_SAMPLERS:-vcgs,graspnet,graspnet_tai} mode=constrained budget=100 $AREAS benchmark.random_k=0
 # The same without the snap (cgs.sampling.snap: sampler.snap=false), the ranking before it.
 bench nosnap sampler=vcgs,graspnet,graspnet_tai mode=constrained budget=100 $AREAS benchmark.random_k=0 \
@@ -45,7 +45,7 @@ bench norerank sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmar
 bench noocclusion sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0 \
   sampler.occlusion_depth=0 sampler.rerank=false
 # A budget of 1000 as shipped, and with one refinement round (the best 100 kept grasps only).
-KEY=shipped1000 bench shipped sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0
+KEY=shipped1000 bench shipped sampler=${SHIPPED1000_SAMPLERS:-vcgs,graspnet} mode=constrained budget=1000 $AREAS benchmark.random_k=0
 bench rounds1 sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0 \
   sampler.refine_rounds=1
 # vcgs's own grasps: collision-aware ranking without refinement, with the random-10, snapped

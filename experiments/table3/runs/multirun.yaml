@@ -114,13 +114,13 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - benchmark=table3
-    - sampler=vcgs,graspnet,graspnet_tai,antipodal
+    - sampler=vcgs
     - mode=constrained
     - progress=false
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark=table3,mode=constrained,progress=false,sampler=vcgs,graspnet,graspnet_tai,antipodal
+    override_dirname: benchmark=table3,mode=constrained,progress=false,sampler=vcgs
     id: ???
     num: ???
     config_name: benchmark
@@ -258,6 +258,7 @@ sampler:
   occlusion_in_refinement: true
   rerank: true
   snap: true
+  latent_scale: 0.75
 sim:
   name: paper
   timestep: 0.002

@@ -115,14 +115,14 @@ hydra:
     task:
     - progress=false
     - benchmark_set=builtin14
-    - sampler=vcgs,graspnet
+    - sampler=vcgs
     - mode=constrained
     - budget=100
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.random_k=0,benchmark_set=builtin14,budget=100,mode=constrained,progress=false,sampler=vcgs,graspnet
+    override_dirname: benchmark.random_k=0,benchmark_set=builtin14,budget=100,mode=constrained,progress=false,sampler=vcgs
     id: ???
     num: ???
     config_name: benchmark
@@ -209,6 +209,7 @@ sampler:
   occlusion_in_refinement: true
   rerank: true
   snap: true
+  latent_scale: 0.75
 sim:
   name: paper
   timestep: 0.002

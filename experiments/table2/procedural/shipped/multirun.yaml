@@ -114,15 +114,15 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - progress=false
-    - sampler=vcgs,graspnet
+    - sampler=vcgs
     - mode=constrained
-    - budget=1000
+    - budget=100
     - benchmark.num_areas=500
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=1000,mode=constrained,progress=false,sampler=vcgs,graspnet
+    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=100,mode=constrained,progress=false,sampler=vcgs
     id: ???
     num: ???
     config_name: benchmark
@@ -260,6 +260,7 @@ sampler:
   occlusion_in_refinement: true
   rerank: true
   snap: true
+  latent_scale: 0.75
 sim:
   name: paper
   timestep: 0.002
@@ -336,7 +337,7 @@ sim:
   pose_noise_rad: 0.0
 store: null
 mode: constrained
-budget: 1000
+budget: 100
 seed: 0
 out: null
 force: false
