@@ -449,3 +449,26 @@ def test_the_camera_is_a_depth_images_origin_or_the_given_viewpoint() -> None:
     for bad in ([0.0, 0.0], [0.0, float("nan"), 1.0]):
         with pytest.raises(ValueError, match="viewpoint: expected"):
             SampleConfig(input="x.ply", sampler="vcgs", viewpoint=bad)
+
+
+@pytest.mark.parametrize("name", ["vcgs", "graspnet", "graspnet_tai"])
+def test_the_python_shortcut_gets_the_shipped_settings(name: str) -> None:
+    """sampler="vcgs" in Python builds the sampler that sampler=vcgs composes on the command
+    line: the snap, the occlusion cost, the refinement rounds, the re-ranker and the prior's
+    temperature as shipped, not the class's bare defaults."""
+    from omegaconf import OmegaConf
+
+    import cgs.conf
+    from cgs.evaluation.samplers import LearnedSampler
+    from cgs.scene.samplers import _as_node
+
+    conf = OmegaConf.load(Path(cgs.conf.__file__).parent / "sampler" / f"{name}.yaml")
+    node = _as_node(name)
+    assert node == OmegaConf.to_container(conf)
+    from hydra.utils import instantiate
+
+    s = instantiate(node)
+    assert isinstance(s, LearnedSampler)
+    for key in ("snap", "rerank", "refine_rounds", "occlusion_depth", "latent_scale"):
+        assert getattr(s, key) == conf[key], key
+    assert s.snap and s.rerank and s.occlusion_depth > 0

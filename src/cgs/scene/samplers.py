@@ -45,13 +45,25 @@ def resolve_sampler(node: Any, gripper: str = "panda") -> Sampler:
     return sampler
 
 
+def shipped_node(name: str) -> dict[str, Any]:
+    """The ``conf/sampler/<name>.yaml`` node of a learned sampler (snap, ranking, refinement,
+    re-ranker and prior temperature as shipped): the Python shortcut ``sampler="vcgs"`` gets
+    the settings the command line's ``sampler=vcgs`` gets."""
+    import cgs.conf
+
+    path = Path(cgs.conf.__file__).parent / "sampler" / f"{name}.yaml"
+    node = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    assert isinstance(node, dict)
+    return {str(k): v for k, v in node.items()}
+
+
 def _as_node(node: Any) -> dict[str, Any]:
     if isinstance(node, str | Path):  # the Python shortcut: a shipped name or a checkpoint path
         name = str(node)
         if name in GEOMETRIC:
             return {"_target_": "cgs.sampling.AntipodalSampler", "use_target": name == "antipodal"}
-        if name in LEARNED:
-            return {"_target_": "cgs.evaluation.samplers.LearnedSampler", "name": name}
+        if name in LEARNED:  # the shipped settings: what sampler=<name> composes
+            return shipped_node(name)
         if name.endswith(".ckpt"):
             return {"_target_": "cgs.sampling.ModelSampler", "checkpoint": name}
         raise ValueError(
