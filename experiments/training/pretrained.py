@@ -13,7 +13,7 @@
    folder ``runs/pretrained/<model>``: rerunning after an interruption resumes from its
    ``last.ckpt``; a finished model is skipped.
 3. Its last checkpoint is exported without optimiser state to ``src/cgs/pretrained/<name>.ckpt``
-   with a model card ``<name>.ckpt.md`` (command, config, data hash and size, code commit, training
+   with a model card ``<name>.md`` (command, config, data hash and size, code commit, training
    time, final validation metrics) and training curves ``experiments/training/<name>_curves.png``.
 4. ``experiments/training/heldout.py`` then measures the shipped models on the store's held-out
    test objects.
@@ -378,7 +378,7 @@ Full config (`.hydra/config.yaml` of the run):
             1,
         )
     card = card.replace(f"{REPO}/", "").replace(str(Path.home()), "~")
-    (REPO / "src" / "cgs" / "pretrained" / f"{name}.ckpt.md").write_text(card)
+    (REPO / "src" / "cgs" / "pretrained" / f"{name}.md").write_text(card)
 
 
 SIM_NOTE = ""

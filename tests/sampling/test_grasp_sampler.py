@@ -99,7 +99,7 @@ def test_shipped_weights_have_their_model_card(name: str) -> None:
     ckpt = Path(cgs.__file__).parent / "pretrained" / PRETRAINED[name]
     if not ckpt.is_file():
         pytest.skip(f"{name} weights not built in this tree (make pretrained)")
-    card = ckpt.with_name(ckpt.name + ".md")  # vcgs.ckpt -> vcgs.ckpt.md, beside the weights
+    card = ckpt.with_suffix(".md")  # vcgs.ckpt -> vcgs.md, beside the weights
     assert card.is_file(), f"no model card {card.name} beside {ckpt.name}"
     text = card.read_text()
     for field in ("**Command**", "**Data**", "data hash", "**Commit**", "**Training time**"):

@@ -47,7 +47,7 @@ PRETRAINED: dict[str, str] = {
     "graspnet_tai": "graspnet_tai.ckpt",
     "evaluator": "evaluator.ckpt",
 }
-"""Shipped checkpoints in ``cgs/pretrained/`` (each with a model card ``<name>.ckpt.md``)."""
+"""Shipped checkpoints in ``cgs/pretrained/`` (each with a model card ``<name>.md`` beside it)."""
 
 SHIPPED_REFINE = 5
 """Refinement steps of the shipped learned samplers (:meth:`GraspSampler.from_pretrained`): on
