@@ -21,22 +21,18 @@ from pathlib import Path
 
 import numpy as np
 
+COLUMNS = ("successes", "executed", "kept", "sampled", "successes_random", "executed_random")
+"""The per-target counts compared (a job without a random 10 has none: 0)."""
 
-def _load(run: Path) -> dict[int, tuple[float, float, float, float, str, float, float]]:
+
+def _load(run: Path) -> dict[int, tuple[list[float], str]]:
+    """Per target: its :data:`COLUMNS` counts and its area-size bin."""
     path = run / "per_target.csv"
     if not path.is_file():
         raise SystemExit(f"{run}: expected a benchmark job folder with per_target.csv, found none")
     with path.open() as f:
         return {
-            int(r["target"]): (
-                float(r["successes"]),
-                float(r["executed"]),
-                float(r["kept"]),
-                float(r["sampled"]),
-                r["share_bin"],
-                float(r.get("successes_random") or 0),
-                float(r.get("executed_random") or 0),
-            )
+            int(r["target"]): ([float(r.get(c) or 0) for c in COLUMNS], r["share_bin"])
             for r in csv.DictReader(f)
         }
 
@@ -60,9 +56,9 @@ def main() -> None:
             f"{len(set(a) ^ set(b))} not shared): expected the same benchmark set"
         )
     keys = sorted(a)
-    A = np.array([(*a[k][:4], *a[k][5:]) for k in keys])
-    B = np.array([(*b[k][:4], *b[k][5:]) for k in keys])
-    bins = np.array([a[k][4] for k in keys])
+    A = np.array([a[k][0] for k in keys])
+    B = np.array([b[k][0] for k in keys])
+    bins = np.array([a[k][1] for k in keys])
     rng = np.random.default_rng(args.seed)
     idx = rng.integers(0, len(keys), size=(args.resamples, len(keys)))
     print(f"{args.run_a.name} (A) vs {args.run_b.name} (B), {len(keys)} paired targets")
