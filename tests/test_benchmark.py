@@ -175,6 +175,19 @@ def test_oracle_and_unconstrained_and_table3_report(
     assert "Wilcoxon" in text and (tmp_path / "tables" / "wilcoxon.json").exists()
     assert (tmp_path / "tables" / "table.png").stat().st_size > 0
     assert len(list(csv.DictReader((tmp_path / "tables" / "table3.csv").open()))) == 2
+    # What became of the executed grasps per family: the per-target rows summed, every grasp
+    # in exactly one outcome, a table per (mode, budget) and the picture of the first.
+    from cgs.report import FAILURES, family_outcomes
+
+    for job in (j for j in collect(root) if j["protocol"] == "table2"):
+        fam = family_outcomes(job)
+        assert sum(c["executed"] for c in fam.values()) == job["n_executed"]
+        assert sum(c["targets"] for c in fam.values()) == job["n_targets"]
+        for c in fam.values():
+            assert c["successes"] + sum(c[k] for k in FAILURES) == c["executed"]
+    families = (tmp_path / "tables" / "families.md").read_text()
+    assert "(constrained, budget 5)" in families and "(unconstrained, budget 10)" in families
+    assert (tmp_path / "tables" / "families.png").stat().st_size > 0
     assert [r["model"] for r in collect(root) if r["protocol"] == "table2"] == [
         "antipodal",
         "oracle",

@@ -7,6 +7,9 @@ budgets) and writes to ``--out`` (default DIR):
   budget, constrained and unconstrained, plus coverage and precision, and kept / success by the
   area's share of the cloud), ``table.csv`` (one row per job, with the 95 % intervals) and
   ``table.png`` (success, kept ratio and time against the budget).
+- Table II jobs with per-target rows: ``families.md`` and ``families.png``, what became of
+  the executed grasps per object family (held, started in collision, closed on nothing,
+  dropped, unstable, reached through the table), so a reader sees which shapes fail and why.
 - Table III jobs: ``table3.md`` / ``table3.csv`` (success rate and grasps sampled per model) and
   a one-sided Wilcoxon signed-rank test on the grasps sampled per target (``--compare A B``:
   does A need fewer than B; default vcgs vs graspnet when both ran).
@@ -194,6 +197,137 @@ def plot_table2(jobs: list[dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
+FAILURES = ("initial_collision", "empty", "dropped", "unstable", "table_collision")
+"""The failure outcomes of ``per_target.csv``'s ``outcome_*`` columns, in the order drawn."""
+
+
+def family_outcomes(job: dict[str, Any]) -> dict[str, dict[str, int]]:
+    """Per object family of a Table II job's ``per_target.csv``: its targets, executed grasps,
+    successes, the count of each of :data:`FAILURES`, and ``heldout`` (1: a family no training
+    object came from); {} for a job whose rows lack them."""
+    path = Path(job["run"]) / "per_target.csv"
+    if not path.is_file():
+        return {}
+    with path.open() as f:
+        rows = list(csv.DictReader(f))
+    if not rows or "family" not in rows[0] or "outcome_empty" not in rows[0]:
+        return {}
+    out: dict[str, dict[str, int]] = {}
+    for r in rows:
+        c = out.setdefault(
+            r["family"] or r["object_name"],
+            {"targets": 0, "executed": 0, "successes": 0, **dict.fromkeys(FAILURES, 0)},
+        )
+        c["heldout"] = int(r.get("heldout_family") == "True")
+        c["targets"] += 1
+        c["executed"] += int(r["executed"])
+        c["successes"] += int(r["successes"])
+        for k in FAILURES:
+            c[k] += int(r.get(f"outcome_{k}") or 0)
+    return out
+
+
+def _family_groups(jobs: list[dict[str, Any]]) -> list[tuple[str, list[dict[str, Any]]]]:
+    """(title, jobs) per (mode, budget) with per-family rows, jobs in table order."""
+    groups: dict[tuple[str, int], list[dict[str, Any]]] = {}
+    for j in jobs:
+        if family_outcomes(j):
+            groups.setdefault((j["mode"], int(j["budget"])), []).append(j)
+    return [(f"{mode}, budget {budget}", g) for (mode, budget), g in sorted(groups.items())]
+
+
+def families_markdown(jobs: list[dict[str, Any]]) -> str:
+    """Success and the failures of the executed grasps per family, one table per (mode,
+    budget), families worst first by the first model's success; "" without per-family rows."""
+    text = ""
+    for title, group in _family_groups(jobs):
+        fams = [family_outcomes(j) for j in group]
+        first = fams[0]
+        names = sorted(
+            {f for fam in fams for f in fam},
+            key=lambda f: (
+                (first[f]["successes"] / max(first[f]["executed"], 1)) if f in first else 2
+            ),
+        )
+        text += f"\n### Executed grasps per family ({title})\n\n"
+        text += (
+            "Held %, then initial collision / empty / dropped % of the executed grasps "
+            "(+t: through the table); * a held-out family.\n\n"
+        )
+        text += "| family | targets | " + " | ".join(j["model"] for j in group) + " |\n"
+        text += "|---|---|" + "---|" * len(group) + "\n"
+        for f in names:
+            cells = []
+            for fam in fams:
+                c = fam.get(f)
+                if not c or not c["executed"]:
+                    cells.append("-")
+                    continue
+                e = c["executed"]
+                cell = (
+                    f"**{100 * c['successes'] / e:.0f}** ({100 * c['initial_collision'] / e:.0f} / "
+                    f"{100 * c['empty'] / e:.0f} / {100 * c['dropped'] / e:.0f}"
+                )
+                if c["table_collision"]:
+                    cell += f" +t {100 * c['table_collision'] / e:.0f}"
+                cells.append(cell + ")")
+            c0 = next(fam[f] for fam in fams if f in fam)
+            star = "*" if c0["heldout"] else ""
+            text += f"| {f}{star} | {c0['targets']} | " + " | ".join(cells) + " |\n"
+    return text
+
+
+def plot_families(jobs: list[dict[str, Any]], path: Path) -> bool:
+    """Stacked bars of the executed grasps' outcomes per family, one panel per job of the
+    first (mode, budget) group with per-family rows; False (nothing drawn) without any."""
+    groups = _family_groups(jobs)
+    if not groups:
+        return False
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    title, group = groups[0]
+    fams = [family_outcomes(j) for j in group]
+    first = fams[0]
+    names = sorted(
+        {f for fam in fams for f in fam},
+        key=lambda f: (first[f]["successes"] / max(first[f]["executed"], 1)) if f in first else 2,
+        reverse=True,
+    )
+    parts = ("successes", *FAILURES)
+    colors = ("#2a9d4b", "#d62728", "#9e9e9e", "#ff7f0e", "#8c564b", "#1f77b4")
+    labels = ("held", "initial collision", "empty", "dropped", "unstable", "through the table")
+    fig, axes = plt.subplots(
+        1, len(group), figsize=(3.2 * len(group) + 1.2, 0.22 * len(names) + 1.4), sharey=True
+    )
+    axes = [axes] if len(group) == 1 else list(axes)
+    y = range(len(names))
+    for ax, job, fam in zip(axes, group, fams, strict=True):
+        left = [0.0] * len(names)
+        for part, color, label in zip(parts, colors, labels, strict=True):
+            w = [
+                fam[f][part] / fam[f]["executed"] if f in fam and fam[f]["executed"] else 0.0
+                for f in names
+            ]
+            ax.barh(y, w, left=left, color=color, label=label, height=0.8)
+            left = [a + b for a, b in zip(left, w, strict=True)]
+        ax.set(xlim=(0, 1), title=job["model"], xlabel="share of executed grasps")
+        star = {f: "*" if any(fm.get(f, {}).get("heldout") for fm in fams) else "" for f in names}
+        ax.set_yticks(list(y), [f + star[f] for f in names], fontsize=7)
+    axes[0].invert_yaxis()
+    handles, legend = axes[0].get_legend_handles_labels()
+    fig.legend(handles, legend, loc="lower center", ncol=len(parts), fontsize=7, frameon=False)
+    fig.suptitle(
+        f"What became of the executed grasps, per family ({title}; * held-out family)", fontsize=9
+    )
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return True
+
+
 def _per_target(job: dict[str, Any]) -> dict[int, int]:
     with (Path(job["run"]) / "per_target.csv").open() as f:
         return {int(r["target"]): int(r["sampled"]) for r in csv.DictReader(f)}
@@ -269,6 +403,10 @@ def report(root: Path, out: Path, compare: list[str] | None = None) -> str:
         (out / "table.md").write_text(table2_markdown(t2))
         _write_csv(out / "table.csv", t2)
         plot_table2(t2, out / "table.png")
+        fam = families_markdown(t2)
+        if fam:
+            (out / "families.md").write_text(fam.lstrip("\n"))
+            plot_families(t2, out / "families.png")
     t3 = [j for j in jobs if j["protocol"] == "table3"]
     if t3:
         names = [j["model"] for j in t3 if j["mode"] == "constrained"]
