@@ -44,6 +44,11 @@ bench norerank sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmar
 # Without the re-ranker and the occlusion cost (the ranking before both: sampler.occlusion_depth=0).
 bench noocclusion sampler=vcgs,graspnet mode=constrained budget=100 $AREAS benchmark.random_k=0 \
   sampler.occlusion_depth=0 sampler.rerank=false
+# vcgs as shipped with the random 10 too: a random 10 of the kept grasps as a user gets them
+# (snapped and refined; collision/ below has the raw ones).
+bench shipped_random sampler=vcgs mode=constrained budget=100 $AREAS
+# graspnet at a budget of 10,000 as shipped (does vcgs at 100 reach it?).
+bench shipped10k sampler=graspnet mode=constrained budget=10000 $AREAS benchmark.random_k=0
 # A budget of 1000 as shipped, and with one refinement round (the best 100 kept grasps only).
 KEY=shipped1000 bench shipped sampler=${SHIPPED1000_SAMPLERS:-vcgs,graspnet} mode=constrained budget=1000 $AREAS benchmark.random_k=0
 bench rounds1 sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0 \
@@ -64,7 +69,7 @@ bench builtin14_nosnap benchmark_set=builtin14 sampler=vcgs,graspnet mode=constr
 bench builtin14_norerank benchmark_set=builtin14 sampler=vcgs,graspnet mode=constrained budget=100 \
   benchmark.random_k=0 sampler.rerank=false
 if [ -z "${PAIRS_ONLY:-}" ]; then
-  for d in shipped nosnap norerank noocclusion collision collision_nosnap before builtin14 \
+  for d in shipped shipped_random shipped10k nosnap norerank noocclusion collision collision_nosnap before builtin14 \
       builtin14_nosnap builtin14_norerank; do
     if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $d "* ]]; then continue; fi
     "$PY" -m cgs.report "$RUNS/$d" --out "$RUNS/$d"
@@ -133,6 +138,9 @@ from_git 4c8b0f0 $PREV6 shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$
   pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
   pair $RUNS/shipped/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_constrained_budget1000
+  # graspnet at 10,000 against its 1000, and vcgs at 100 against it.
+  pair $RUNS/shipped10k/graspnet_constrained_budget10000 $RUNS/shipped/graspnet_constrained_budget1000
+  pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped10k/graspnet_constrained_budget10000
   # The snap (commit 3f5d406's weights, with and without it; vcgs's rows with it are bb6b492's).
   pair $PREV4/shipped/vcgs_$B100 $RUNS/nosnap/vcgs_$B100
   pair $RUNS/shipped/graspnet_$B100 $RUNS/nosnap/graspnet_$B100

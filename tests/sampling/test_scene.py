@@ -191,3 +191,26 @@ def test_occluded_points_see_what_the_camera_could_not() -> None:
         j = int(dist.argmin())
         count += bool(dist[j] <= radius and 0.003 < r - r_seen[j] < 0.05)
     assert thick[0] == count
+
+
+def test_mirror_depth_finds_the_hidden_back_of_a_ball() -> None:
+    """The cloud reflected at its farthest point: on a ball seen from the camera, the point
+    facing the camera gets about the diameter (a little less: under perspective the farthest seen
+    points, the silhouette, lie in front of the centre), a point at the rim almost nothing; with
+    ``mirror`` the band behind the seen surface grows to that depth (never below ``depth``)."""
+    from cgs.sampling.scene import SeenSurface
+
+    seen_pts = _seen_sphere(radius=0.05)
+    surface = SeenSurface(seen_pts, np.zeros(3))
+    front = int(np.argmin(np.linalg.norm(seen_pts[:, :2], axis=1)))
+    rim = int(np.argmax(np.linalg.norm(seen_pts[:, :2], axis=1)))
+    assert 0.07 < surface.mirror_depth[front] <= 0.1
+    assert surface.mirror_depth[rim] < 0.02
+    # A grasp whose fingers reach 6-9 cm behind the front: beyond a 5 cm band, inside the ball's
+    # mirrored back.
+    deep = _grasp(np.array([0.0, 0.0, 0.53]), [0, 0, 1])
+    plain = surface.occluded_points(deep[None], depth=0.05)[0]
+    mirrored = surface.occluded_points(deep[None], depth=0.05, mirror=True)[0]
+    assert mirrored > plain
+    floor = surface.occluded_points(deep[None], depth=0.2, mirror=True)[0]
+    assert floor == surface.occluded_points(deep[None], depth=0.2)[0]

@@ -233,6 +233,13 @@ class SeenSurface:
     KD-tree over unit vectors) and range. Built once per cloud, it answers
     :meth:`occluded_points` for any number of grasp sets (refinement asks every step).
 
+    ``mirror_depth`` is, for each observed point, how far the object goes on behind it if it is
+    as deep as it is seen to be wide: the cloud reflected through the plane square to the line
+    of sight (camera to the cloud's centroid) at the depth of its farthest point, the
+    symmetry completion of a single view. On a cylinder or a sphere seen from the side that is
+    the hidden back exactly; on a face seen square-on it is 0 (the constant ``depth`` of
+    :meth:`occluded_counts` is the floor).
+
     Args:
         observed: (M, 3) the points the camera saw, the cloud's frame.
         viewpoint: (3,) the camera's position, same frame (the origin of a camera-frame cloud).
@@ -245,6 +252,13 @@ class SeenSurface:
         rng = np.linalg.norm(ray, axis=1)
         keep = rng > 1e-9
         self.range = rng[keep]
+        self.mirror_depth = np.zeros(int(keep.sum()))
+        if keep.any():
+            axis = ray[keep].mean(axis=0)
+            norm = float(np.linalg.norm(axis))
+            if norm > 1e-9:
+                along = ray[keep] @ (axis / norm)
+                self.mirror_depth = 2.0 * (along.max() - along)
         self.tree: cKDTree | None = None
         self.radius = 0.0
         if keep.sum() >= 2:
@@ -261,10 +275,13 @@ class SeenSurface:
         gripper: str | GripperSpec = "panda",
         depth: float = 0.02,
         tolerance: float = 0.003,
+        mirror: bool = False,
     ) -> np.ndarray:
         """(G,) int64: how many of each open gripper's volume points lie between ``tolerance``
-        and ``depth`` behind the observed surface (see :func:`occluded_points`)."""
-        return self.occluded_counts(grasps, gripper, (depth,), tolerance)[:, 0]
+        and ``depth`` behind the observed surface (see :func:`occluded_points`); with
+        ``mirror``, between ``tolerance`` and the larger of ``depth`` and the ray's
+        :attr:`mirror_depth`."""
+        return self.occluded_counts(grasps, gripper, (depth,), tolerance, mirror)[:, 0]
 
     def occluded_counts(
         self,
@@ -272,6 +289,7 @@ class SeenSurface:
         gripper: str | GripperSpec = "panda",
         depths: tuple[float, ...] = (0.02,),
         tolerance: float = 0.003,
+        mirror: bool = False,
     ) -> np.ndarray:
         """(G, len(depths)) int64: :meth:`occluded_points` at several depths, in one pass over
         the rays (the ray matching is what costs)."""
@@ -293,8 +311,11 @@ class SeenSurface:
             behind = np.zeros(len(dist))
             behind[hit] = r.reshape(-1)[hit] - self.range[idx[hit]]
             near = hit & (behind > tolerance)
+            far = np.zeros(len(dist))
+            if mirror:
+                far[hit] = self.mirror_depth[idx[hit]]
             for k, depth in enumerate(depths):
-                occ = near & (behind < depth)
+                occ = near & (behind < np.maximum(depth, far))
                 counts[s : s + step, k] = occ.reshape(len(t), -1).sum(axis=1)
         return counts
 

@@ -1,0 +1,5 @@
+- progress=False
+- sampler=vcgs
+- mode=constrained
+- budget=100
+- benchmark.num_areas=500
