@@ -1,0 +1,6 @@
+- progress=False
+- sampler=graspnet
+- mode=constrained
+- budget=10000
+- benchmark.num_areas=500
+- benchmark.random_k=0
