@@ -115,8 +115,8 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - benchmark_set=tune
-    - sampler=vcgs
-    - sampler.latent_scale=1.0,0.75,0.5
+    - sampler=graspnet_tai
+    - sampler.latent_scale=1.0,0.75
     - mode=constrained
     - budget=100
     - benchmark.num_areas=200
@@ -124,7 +124,7 @@ hydra:
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.num_areas=200,benchmark_set=tune,budget=100,mode=constrained,progress=false,sampler.latent_scale=1.0,0.75,0.5,sampler=vcgs
+    override_dirname: benchmark.num_areas=200,benchmark_set=tune,budget=100,mode=constrained,progress=false,sampler.latent_scale=1.0,0.75,sampler=graspnet_tai
     id: ???
     num: ???
     config_name: benchmark
@@ -154,7 +154,7 @@ hydra:
       debug: null
       experiment: null
       sim: paper
-      sampler: vcgs
+      sampler: graspnet_tai
       benchmark_set: tune
       benchmark: default
       hydra/env: default
@@ -233,7 +233,7 @@ benchmark_set:
     test_fraction: 0.99
 sampler:
   _target_: cgs.evaluation.samplers.LearnedSampler
-  name: vcgs
+  name: graspnet_tai
   checkpoint: null
   evaluator: null
   collision_check: true
@@ -244,7 +244,7 @@ sampler:
   occlusion_in_refinement: true
   rerank: true
   snap: true
-  latent_scale: 0.75
+  latent_scale: 1.0
 sim:
   name: paper
   timestep: 0.002

@@ -1,0 +1,7 @@
+- benchmark_set=tune
+- sampler=graspnet_tai
+- sampler.latent_scale=0.75
+- mode=constrained
+- budget=100
+- benchmark.num_areas=200
+- progress=False
