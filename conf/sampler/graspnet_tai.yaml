@@ -38,5 +38,5 @@ rerank: true
 snap: true
 # The prior's temperature: latents are drawn from N(0, latent_scale^2 I) (1: the prior the network
 # was trained against; below 1 draws nearer the decoder's well-trained centre, fewer distinct
-# grasps).
+# grasps). 1 as shipped: 0.75 gained nothing on benchmark_set=tune (experiments/grasp_quality/latent/).
 latent_scale: 1.0
