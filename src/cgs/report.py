@@ -227,28 +227,40 @@ def family_outcomes(job: dict[str, Any]) -> dict[str, dict[str, int]]:
     return out
 
 
-def _family_groups(jobs: list[dict[str, Any]]) -> list[tuple[str, list[dict[str, Any]]]]:
-    """(title, jobs) per (mode, budget) with per-family rows, jobs in table order."""
-    groups: dict[tuple[str, int], list[dict[str, Any]]] = {}
+def _family_groups(
+    jobs: list[dict[str, Any]],
+) -> list[tuple[str, list[dict[str, Any]], list[dict[str, dict[str, int]]], list[str]]]:
+    """(title, jobs, their :func:`family_outcomes`, family names worst first by the first job's
+    success) per (mode, budget) with per-family rows, jobs in table order."""
+    groups: dict[tuple[str, int], list[tuple[dict[str, Any], dict[str, dict[str, int]]]]] = {}
     for j in jobs:
-        if family_outcomes(j):
-            groups.setdefault((j["mode"], int(j["budget"])), []).append(j)
-    return [(f"{mode}, budget {budget}", g) for (mode, budget), g in sorted(groups.items())]
+        fam = family_outcomes(j)
+        if fam:
+            groups.setdefault((j["mode"], int(j["budget"])), []).append((j, fam))
+    out = []
+    for (mode, budget), pairs in sorted(groups.items()):
+        first = pairs[0][1]
+
+        def held(f: str, first: dict[str, dict[str, int]] = first) -> float:
+            return first[f]["successes"] / max(first[f]["executed"], 1) if f in first else 2.0
+
+        names = sorted({f for _, fam in pairs for f in fam}, key=lambda f: (held(f), f))
+        out.append(
+            (f"{mode}, budget {budget}", [j for j, _ in pairs], [fam for _, fam in pairs], names)
+        )
+    return out
+
+
+def _starred(name: str, fams: list[dict[str, dict[str, int]]]) -> str:
+    """The family's name, with a * where it is a held-out family."""
+    return name + ("*" if any(fam.get(name, {}).get("heldout") for fam in fams) else "")
 
 
 def families_markdown(jobs: list[dict[str, Any]]) -> str:
     """Success and the failures of the executed grasps per family, one table per (mode,
     budget), families worst first by the first model's success; "" without per-family rows."""
     text = ""
-    for title, group in _family_groups(jobs):
-        fams = [family_outcomes(j) for j in group]
-        first = fams[0]
-        names = sorted(
-            {f for fam in fams for f in fam},
-            key=lambda f: (
-                (first[f]["successes"] / max(first[f]["executed"], 1)) if f in first else 2
-            ),
-        )
+    for title, group, fams, names in _family_groups(jobs):
         text += f"\n### Executed grasps per family ({title})\n\n"
         text += (
             "Held %, then initial collision / empty / dropped % of the executed grasps "
@@ -271,15 +283,15 @@ def families_markdown(jobs: list[dict[str, Any]]) -> str:
                 if c["table_collision"]:
                     cell += f" +t {100 * c['table_collision'] / e:.0f}"
                 cells.append(cell + ")")
-            c0 = next(fam[f] for fam in fams if f in fam)
-            star = "*" if c0["heldout"] else ""
-            text += f"| {f}{star} | {c0['targets']} | " + " | ".join(cells) + " |\n"
+            targets = next(fam[f]["targets"] for fam in fams if f in fam)
+            text += f"| {_starred(f, fams)} | {targets} | " + " | ".join(cells) + " |\n"
     return text
 
 
 def plot_families(jobs: list[dict[str, Any]], path: Path) -> bool:
-    """Stacked bars of the executed grasps' outcomes per family, one panel per job of the
-    first (mode, budget) group with per-family rows; False (nothing drawn) without any."""
+    """Stacked bars of the executed grasps' outcomes per family (worst at the bottom), one panel
+    per job of the first (mode, budget) group with per-family rows; False (nothing drawn)
+    without any."""
     groups = _family_groups(jobs)
     if not groups:
         return False
@@ -288,14 +300,7 @@ def plot_families(jobs: list[dict[str, Any]], path: Path) -> bool:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    title, group = groups[0]
-    fams = [family_outcomes(j) for j in group]
-    first = fams[0]
-    names = sorted(
-        {f for fam in fams for f in fam},
-        key=lambda f: (first[f]["successes"] / max(first[f]["executed"], 1)) if f in first else 2,
-        reverse=True,
-    )
+    title, group, fams, names = groups[0]
     parts = ("successes", *FAILURES)
     colors = ("#2a9d4b", "#d62728", "#9e9e9e", "#ff7f0e", "#8c564b", "#1f77b4")
     labels = ("held", "initial collision", "empty", "dropped", "unstable", "through the table")
@@ -314,9 +319,7 @@ def plot_families(jobs: list[dict[str, Any]], path: Path) -> bool:
             ax.barh(y, w, left=left, color=color, label=label, height=0.8)
             left = [a + b for a, b in zip(left, w, strict=True)]
         ax.set(xlim=(0, 1), title=job["model"], xlabel="share of executed grasps")
-        star = {f: "*" if any(fm.get(f, {}).get("heldout") for fm in fams) else "" for f in names}
-        ax.set_yticks(list(y), [f + star[f] for f in names], fontsize=7)
-    axes[0].invert_yaxis()
+        ax.set_yticks(list(y), [_starred(f, fams) for f in names], fontsize=7)
     handles, legend = axes[0].get_legend_handles_labels()
     fig.legend(handles, legend, loc="lower center", ncol=len(parts), fontsize=7, frameon=False)
     fig.suptitle(
