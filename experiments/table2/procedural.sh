@@ -47,7 +47,8 @@ bench noocclusion sampler=vcgs,graspnet mode=constrained budget=100 $AREAS bench
 # vcgs as shipped with the random 10 too: a random 10 of the kept grasps as a user gets them
 # (snapped and refined; collision/ below has the raw ones).
 bench shipped_random sampler=vcgs mode=constrained budget=100 $AREAS
-# graspnet at a budget of 10,000 as shipped (does vcgs at 100 reach it?).
+# graspnet at a budget of 10,000 as shipped (does vcgs at 100 reach it?): about 1 h on the 2
+# cores (6.5 s per area), the longest job here.
 bench shipped10k sampler=graspnet mode=constrained budget=10000 $AREAS benchmark.random_k=0
 # A budget of 1000 as shipped, and with one refinement round (the best 100 kept grasps only).
 KEY=shipped1000 bench shipped sampler=${SHIPPED1000_SAMPLERS:-vcgs,graspnet} mode=constrained budget=1000 $AREAS benchmark.random_k=0
