@@ -34,6 +34,7 @@ from __future__ import annotations
 import argparse
 import collections
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
@@ -45,8 +46,8 @@ from scipy.spatial import cKDTree
 from cgs.data import CongStore
 from cgs.geometry import get_gripper
 from cgs.sampling.scene import SeenSurface, box_bounds, grasp_frame_chunks, inside_boxes
-from cgs.sim.config import load_sim_config
-from cgs.sim.model import build_model
+from cgs.sim.config import SimConfig, load_sim_config
+from cgs.sim.model import SceneModel, build_model
 
 PLACES = ("no ray", "in front", "at surface", "behind <= D", "behind > D")
 
@@ -67,17 +68,73 @@ def place_of(seen: SeenSurface, p_cam: np.ndarray, depth: float, tol: float = 0.
     return "behind <= D" if behind <= depth else "behind > D"
 
 
+@dataclass
+class Job:
+    """A benchmark job's executed grasps (object frame) and what it ran them on."""
+
+    store: CongStore
+    sim_cfg: SimConfig
+    targets: np.ndarray
+    poses: np.ndarray
+    success: np.ndarray
+
+    @classmethod
+    def load(cls, job: Path) -> Job:
+        cfg = OmegaConf.load(job / ".hydra" / "config.yaml")
+        ex = np.load(job / "executed.npz")
+        return cls(
+            CongStore(str(Path(cfg.benchmark_set.path).expanduser())),
+            load_sim_config(str(cfg.sim.name)),
+            ex["target"],
+            ex["poses"].astype(np.float64),
+            ex["success"],
+        )
+
+    def by_object(self) -> dict[int, list[int]]:
+        """The job's targets grouped by object row, objects in store order."""
+        out: dict[int, list[int]] = collections.defaultdict(list)
+        for t in np.unique(self.targets):
+            out[int(self.store[int(t)]["object_id"])].append(int(t))
+        return dict(sorted(out.items()))
+
+
+def deepest_contact(sm: SceneModel, T: np.ndarray) -> tuple[float, np.ndarray | None, int]:
+    """Place the open hand at ``T`` (object frame) as a trial's first step does; returns the
+    deepest hand-object penetration (>= 0), its contact point (object frame; None without a
+    contact) and the hand geom involved (-1 without)."""
+    m, d = sm.model, sm.data
+    mujoco.mj_resetData(m, d)
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T[:3, :3]).reshape(-1))
+    d.mocap_pos[0] = T[:3, 3] - sm.com_obj
+    d.mocap_quat[0] = quat
+    mujoco.mj_forward(m, d)
+    deepest, where, other = 0.0, None, -1
+    for i in range(d.ncon):
+        a, b = int(d.contact.geom[i][0]), int(d.contact.geom[i][1])
+        if sm.is_obj_geom[a] == sm.is_obj_geom[b]:
+            continue
+        if -float(d.contact.dist[i]) > deepest:
+            deepest = -float(d.contact.dist[i])
+            where = np.asarray(d.contact.pos[i], float) + sm.com_obj
+            other = b if sm.is_obj_geom[a] else a
+    return deepest, where, other
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("job", type=Path, help="a benchmark job folder (executed.npz, .hydra)")
     ap.add_argument("--depth", type=float, default=0.05, help="occlusion_depth D, metres")
     ap.add_argument("--families", nargs="+", default=None, help="only these families' objects")
     args = ap.parse_args()
-    cfg = OmegaConf.load(args.job / ".hydra" / "config.yaml")
-    store = CongStore(str(Path(cfg.benchmark_set.path).expanduser()))
-    sim_cfg = load_sim_config(str(cfg.sim.name))
-    ex = np.load(args.job / "executed.npz")
-    targets, poses, success = ex["target"], ex["poses"].astype(np.float64), ex["success"]
+    job = Job.load(args.job)
+    store, sim_cfg, targets, poses, success = (
+        job.store,
+        job.sim_cfg,
+        job.targets,
+        job.poses,
+        job.success,
+    )
     spec = get_gripper("panda")
     counts: collections.Counter[tuple[str, str]] = collections.Counter()
     kinds: collections.Counter[str] = collections.Counter()
@@ -91,17 +148,15 @@ def main() -> None:
     centres = (lo + hi) / 2
     depths: list[float] = []
     n_ic = 0
-    obj_of = {int(t): int(store[int(t)]["object_id"]) for t in np.unique(targets)}
-    for obj in sorted(set(obj_of.values())):
+    for obj, object_targets in job.by_object().items():
         family = store.object_names[obj].rsplit("_", 1)[0]
         if args.families and family not in args.families:
             continue
         sm = build_model(store.sim_object(obj), sim_cfg, spec)
         mesh = store.object_asset(obj).mesh
         surface = np.asarray(mesh.sample(200_000, seed=0), np.float64)
-        m, d = sm.model, sm.data
         fingers = set(sm.finger_geoms)
-        for t in [t for t, o in obj_of.items() if o == obj]:
+        for t in object_targets:
             e = store[t]
             T_cam_obj = e["T_cam_obj"].astype(np.float64)
             cloud = e["points"].astype(np.float64)
@@ -110,22 +165,8 @@ def main() -> None:
             kind = "free" if store.view_plane(int(e["view_id"])) is None else "tabletop"
             for g in np.flatnonzero(targets == t):
                 T = poses[g]
-                mujoco.mj_resetData(m, d)
-                quat = np.empty(4)
-                mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T[:3, :3]).reshape(-1))
-                d.mocap_pos[0] = T[:3, 3] - sm.com_obj
-                d.mocap_quat[0] = quat
-                mujoco.mj_forward(m, d)
-                deepest, where, part = 0.0, None, ""
-                for i in range(d.ncon):
-                    a, b = int(d.contact.geom[i][0]), int(d.contact.geom[i][1])
-                    if sm.is_obj_geom[a] == sm.is_obj_geom[b]:
-                        continue
-                    dist = float(d.contact.dist[i])
-                    if -dist > deepest:
-                        other = b if sm.is_obj_geom[a] else a
-                        deepest, where = -dist, np.asarray(d.contact.pos[i], float) + sm.com_obj
-                        part = "finger" if other in fingers else "hand"
+                deepest, where, other = deepest_contact(sm, T)
+                part = "finger" if other in fingers else "hand"
                 fam_n[family] += 1
                 sim_ic = deepest > sim_cfg.initial_penetration and where is not None
                 mesh_ic = bool(mesh.contains(centres @ T[:3, :3].T + T[:3, 3]).any())

@@ -24,23 +24,12 @@ import json
 from pathlib import Path
 
 import numpy as np
-from rank import TOP_K, load
+from rank import TOP_K, load, scored, top_success
 
-from cgs.sampling.scene import SeenSurface, collision_aware_order, gripper_volume_points
+from cgs.sampling.scene import SeenSurface, gripper_volume_points
 from cgs.sim.episode import Outcome
 
 SHIPPED = (0.05, False, 8.0)
-
-
-def held(o: np.ndarray) -> float:
-    """Success share of executed outcomes (0 for a target with no kept grasp)."""
-    return float((o == Outcome.SUCCESS).mean()) if len(o) else 0.0
-
-
-def top(item: dict, share: np.ndarray, weight: float) -> np.ndarray:
-    """Outcomes of the top 10 by score - weight x share, colliding grasps last."""
-    order = collision_aware_order(item["score"] - weight * share, item["cloud"] | item["plane"])
-    return item["outcome"][order[:TOP_K]]
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -70,33 +59,24 @@ def main(argv: list[str] | None = None) -> None:
         idx = [k for k, i in enumerate(items) if i["sampler"] == s]
         free = np.array([items[k]["free_view"] for k in idx])
         sh0 = shares[(SHIPPED[0], SHIPPED[1])]
-        base_o = [top(items[k], sh0[k], SHIPPED[2]) for k in idx]
-        base = np.array([held(o) for o in base_o])
+        base = np.array([top_success(items[k], None, SHIPPED[2] * sh0[k])[0] for k in idx])
         print(f"\n{name}: shipped cost (0.05 m, weight 8) {100 * base.mean():.1f} % held")
         print(
             "  depth  mirror  weight  success  gain [95 % CI]        free / tabletop  coll %  empty %"
         )
         for (depth, mirror), sh in shares.items():
             for w in args.weights:
-                outs = [top(items[k], sh[k], w) for k in idx]
-                succ = np.array([held(o) for o in outs])
-                gain = succ - base
-                boot = [gain[rng.integers(0, len(gain), len(gain))].mean() for _ in range(2000)]
-                lo, hi = np.percentile(boot, [2.5, 97.5])
-                o = np.concatenate(outs)
+                res = [top_success(items[k], None, w * sh[k]) for k in idx]
+                o = np.concatenate([r[1] for r in res])
                 row = {
                     "sampler": name,
                     "depth": depth,
                     "mirror": mirror,
                     "weight": w,
-                    "success": float(succ.mean()),
-                    "gain": float(gain.mean()),
-                    "gain_ci": [float(lo), float(hi)],
-                    "free": float(succ[free].mean()),
-                    "tabletop": float(succ[~free].mean()),
-                    "initial_collision": float((o == Outcome.INITIAL_COLLISION).mean()),
+                    **scored(res, base, free, rng),
                     "empty": float((o == Outcome.EMPTY).mean()),
                 }
+                lo, hi = row["gain_ci"]
                 rows.append(row)
                 print(
                     f"  {depth:<6} {mirror!s:<7} {w:>6g}  {100 * row['success']:6.1f}  "

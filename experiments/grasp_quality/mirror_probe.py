@@ -1,7 +1,7 @@
 """How much of each executed grasp's open gripper lies in the unseen band behind the seen
 surface: 3 mm-5 cm (the shipped occlusion cost), and out to the mirrored back
 (``SeenSurface.mirror_depth``, floored at 5 cm), split by what the shake test made of the grasp
-(held; started in collision, placing the hand as ``ic_anatomy.py`` does; other failures).
+(held; started in collision, placing the hand with ``ic_anatomy.deepest_contact``; other failures).
 
     python experiments/grasp_quality/mirror_probe.py \
         experiments/table2/procedural/shipped/vcgs_constrained_budget100 > mirror_probe.txt
@@ -13,14 +13,11 @@ import argparse
 import collections
 from pathlib import Path
 
-import mujoco
 import numpy as np
-from omegaconf import OmegaConf
+from ic_anatomy import Job, deepest_contact
 
-from cgs.data import CongStore
 from cgs.geometry import get_gripper
 from cgs.sampling.scene import SeenSurface, gripper_volume_points
-from cgs.sim.config import load_sim_config
 from cgs.sim.model import build_model
 
 
@@ -28,40 +25,24 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("job", type=Path)
     args = ap.parse_args()
-    cfg = OmegaConf.load(args.job / ".hydra" / "config.yaml")
-    store = CongStore(str(Path(cfg.benchmark_set.path).expanduser()))
-    sim_cfg = load_sim_config(str(cfg.sim.name))
-    ex = np.load(args.job / "executed.npz")
-    targets, poses, success = ex["target"], ex["poses"].astype(np.float64), ex["success"]
+    job = Job.load(args.job)
     spec = get_gripper("panda")
     n_vol = len(gripper_volume_points(spec))
     shares: dict[str, list[tuple[float, float]]] = collections.defaultdict(list)
-    obj_of = {int(t): int(store[int(t)]["object_id"]) for t in np.unique(targets)}
-    for obj in sorted(set(obj_of.values())):
-        sm = build_model(store.sim_object(obj), sim_cfg, spec)
-        m, d = sm.model, sm.data
-        for t in [t for t, o in obj_of.items() if o == obj]:
-            e = store[t]
+    for obj, object_targets in job.by_object().items():
+        sm = build_model(job.store.sim_object(obj), job.sim_cfg, spec)
+        for t in object_targets:
+            e = job.store[t]
             T_cam_obj = e["T_cam_obj"].astype(np.float64)
             seen = SeenSurface(e["points"].astype(np.float64), np.zeros(3))
-            for g in np.flatnonzero(targets == t):
-                T = poses[g]
-                mujoco.mj_resetData(m, d)
-                quat = np.empty(4)
-                mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T[:3, :3]).reshape(-1))
-                d.mocap_pos[0] = T[:3, 3] - sm.com_obj
-                d.mocap_quat[0] = quat
-                mujoco.mj_forward(m, d)
-                deepest = 0.0
-                for i in range(d.ncon):
-                    a, b = int(d.contact.geom[i][0]), int(d.contact.geom[i][1])
-                    if sm.is_obj_geom[a] != sm.is_obj_geom[b]:
-                        deepest = max(deepest, -float(d.contact.dist[i]))
+            for g in np.flatnonzero(job.targets == t):
+                T = job.poses[g]
+                deepest, _, _ = deepest_contact(sm, T)
                 kind = (
                     "held"
-                    if success[g]
+                    if job.success[g]
                     else "initial collision"
-                    if deepest > sim_cfg.initial_penetration
+                    if deepest > job.sim_cfg.initial_penetration
                     else "other failure"
                 )
                 cam = (T_cam_obj @ T)[None]
