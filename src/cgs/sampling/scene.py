@@ -311,11 +311,12 @@ class SeenSurface:
             behind = np.zeros(len(dist))
             behind[hit] = r.reshape(-1)[hit] - self.range[idx[hit]]
             near = hit & (behind > tolerance)
-            far = np.zeros(len(dist))
+            far = None  # each ray's mirrored depth; without mirror the band is `depth` alone
             if mirror:
+                far = np.zeros(len(dist))
                 far[hit] = self.mirror_depth[idx[hit]]
             for k, depth in enumerate(depths):
-                occ = near & (behind < np.maximum(depth, far))
+                occ = near & (behind < (depth if far is None else np.maximum(depth, far)))
                 counts[s : s + step, k] = occ.reshape(len(t), -1).sum(axis=1)
         return counts
 
