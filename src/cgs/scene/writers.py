@@ -175,10 +175,11 @@ def writers(
         out / "grasps.json": write_json(doc),
     }
     best = np.flatnonzero(kept)[: cfg.top_k]
+    d = summary["dropped"]  # the terminal summary's counts (format_summary), so the two agree
     title = (
-        f"{summary['sampler']}: {summary['kept']} of {summary['sampled']} grasps kept "
-        f"({summary['on_target']} on target, {summary['colliding_plane']} hit the plane, "
-        f"{summary['colliding_points']} hit points); best {len(best)} drawn"
+        f"{summary['sampler']}: {summary['kept']} of {summary['sampled']} grasps kept (dropped "
+        f"{d['off_target']} off the target, {d['plane']} below the plane, {d['points']} "
+        f"enclosing points); best {len(best)} drawn"
     )
     plane = prep.plane
     up = cfg.up if cfg.up is not None else (plane.normal if plane is not None else (0.0, -1.0, 0.0))
