@@ -114,7 +114,23 @@ from_git fcf030b $PREV5 shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspn
 PREV6=runs/previous-4c8b0f0
 from_git 4c8b0f0 $PREV6 shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$B100 \
   shipped/vcgs_constrained_budget1000
+# The rows of the evaluator shipped before the seventh round (commit 7703b3c: on-policy grasps
+# of 126 objects), as committed then.
+PREV7=runs/previous-7703b3c
+from_git 7703b3c $PREV7 shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 \
+  shipped_random/vcgs_$B100 builtin14/vcgs_$B100 builtin14/graspnet_$B100 \
+  shipped/vcgs_constrained_budget1000 shipped/graspnet_constrained_budget1000
 {
+  # The seventh round (the evaluator on the on-policy grasps of 251 objects, the re-ranker
+  # refitted, 2026-12-24) against the sixth (7703b3c).
+  pair $RUNS/shipped/vcgs_$B100 $PREV7/shipped/vcgs_$B100
+  pair $RUNS/shipped/graspnet_$B100 $PREV7/shipped/graspnet_$B100
+  pair $RUNS/shipped/graspnet_tai_$B100 $PREV7/shipped/graspnet_tai_$B100
+  pair $RUNS/shipped_random/vcgs_$B100 $PREV7/shipped_random/vcgs_$B100
+  pair $RUNS/builtin14/vcgs_$B100 $PREV7/builtin14/vcgs_$B100
+  pair $RUNS/builtin14/graspnet_$B100 $PREV7/builtin14/graspnet_$B100
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $PREV7/shipped/vcgs_constrained_budget1000
+  pair $RUNS/shipped/graspnet_constrained_budget1000 $PREV7/shipped/graspnet_constrained_budget1000
   # The sixth round (vcgs with the collision penalty, 2026-12-24) against the fifth (4c8b0f0).
   pair $RUNS/shipped/vcgs_$B100 $PREV6/shipped/vcgs_$B100
   pair $RUNS/collision/vcgs_$B100 $PREV6/collision/vcgs_$B100

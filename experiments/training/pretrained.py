@@ -39,6 +39,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -54,21 +55,21 @@ MODELS = {
 """Shipped name -> ``model=`` config, in training order: the evaluator comes last, since it
 learns from the trained samplers' own grasps (:data:`ONPOLICY`)."""
 
-ONPOLICY = {
+ONPOLICY: dict[str, Any] = {
     "samplers": ["vcgs", "graspnet", "graspnet_tai"],
-    "objects": 126,
+    "objects": 251,
     "examples": 2,
     "grasps": 24,
     "snap": True,
 }
 """The evaluator's on-policy data (``python -m cgs.data.onpolicy``): each shipped sampler's raw
 grasps on ``examples`` target areas of ``objects`` objects of the store, evenly spaced over its
-rows (a quarter of procedural650's 502: the shake test needs each object's CoACD hulls, which a
-store rebuilt from its shipped labels has not made, 0.1 s to over 2 min per object on the 2 cores;
-126 x 2 areas give about as many grasps as procedural250's 198 x 2 did), ``grasps`` per area, snapped
-free as the shipped samplers score them (``snap``, :mod:`cgs.sampling.snap`; the evaluator
-shipped on 2026-12-24 learned from raw grasps, before the snap existed), shake-tested; written
-to ``<runs>/onpolicy`` (resumable) before the evaluator trains."""
+rows (None: every object), ``grasps`` per area, snapped free as the shipped samplers score them
+(``snap``, :mod:`cgs.sampling.snap`), shake-tested; written to ``<runs>/onpolicy`` (resumable)
+before the evaluator trains. The shake test needs each object's CoACD hulls, which a store
+rebuilt from its shipped labels has not made (0.1 s to minutes per object on the 2 cores,
+cached under ``<store>/cache``): so half of procedural650's 502 objects (the fifth round,
+2026-12-24, labelled a quarter, 126; the seventh 251)."""
 
 ONPOLICY_MIX = "[0.2,0.25,0.2,0.35]"
 """``data.evaluator_mix`` of the evaluator: positives, hard negatives, simulated negatives and
@@ -185,8 +186,7 @@ def onpolicy_grasps(out: Path, env: dict[str, str], args: argparse.Namespace) ->
         str(out),
         "--samplers",
         *ONPOLICY["samplers"],
-        "--objects",
-        str(ONPOLICY["objects"]),
+        *(["--objects", str(ONPOLICY["objects"])] if ONPOLICY["objects"] else []),
         "--examples",
         str(ONPOLICY["examples"]),
         "--grasps",
