@@ -166,6 +166,7 @@ from_git 7703b3c $PREV7 shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspn
   pair $PREV4/builtin14/vcgs_$B100 $RUNS/builtin14_nosnap/vcgs_$B100
   pair $RUNS/builtin14/graspnet_$B100 $RUNS/builtin14_nosnap/graspnet_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_$B100
+  pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_tai_$B100
   pair $RUNS/nosnap/vcgs_$B100 $RUNS/nosnap/graspnet_$B100
   pair $RUNS/builtin14/vcgs_$B100 $RUNS/builtin14/graspnet_$B100
   # The retrain of 2026-12-24 (commit 3f5d406's weights against 2c33fa0's), both without the snap.
