@@ -114,13 +114,13 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - benchmark=table3
-    - sampler=vcgs
+    - sampler=vcgs,graspnet,graspnet_tai,antipodal
     - mode=constrained
     - progress=false
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark=table3,mode=constrained,progress=false,sampler=vcgs
+    override_dirname: benchmark=table3,mode=constrained,progress=false,sampler=vcgs,graspnet,graspnet_tai,antipodal
     id: ???
     num: ???
     config_name: benchmark
