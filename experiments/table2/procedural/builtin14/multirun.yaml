@@ -115,14 +115,14 @@ hydra:
     task:
     - progress=false
     - benchmark_set=builtin14
-    - sampler=vcgs
+    - sampler=vcgs,graspnet
     - mode=constrained
     - budget=100
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.random_k=0,benchmark_set=builtin14,budget=100,mode=constrained,progress=false,sampler=vcgs
+    override_dirname: benchmark.random_k=0,benchmark_set=builtin14,budget=100,mode=constrained,progress=false,sampler=vcgs,graspnet
     id: ???
     num: ???
     config_name: benchmark

@@ -114,7 +114,7 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - progress=false
-    - sampler=vcgs
+    - sampler=graspnet
     - mode=constrained
     - budget=1000
     - benchmark.num_areas=500
@@ -122,7 +122,7 @@ hydra:
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=1000,mode=constrained,progress=false,sampler=vcgs
+    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=1000,mode=constrained,progress=false,sampler=graspnet
     id: ???
     num: ???
     config_name: benchmark
@@ -152,7 +152,7 @@ hydra:
       debug: null
       experiment: null
       sim: paper
-      sampler: vcgs
+      sampler: graspnet
       benchmark_set: default
       benchmark: default
       hydra/env: default
@@ -249,7 +249,7 @@ benchmark_set:
     test_fraction: 0.99
 sampler:
   _target_: cgs.evaluation.samplers.LearnedSampler
-  name: vcgs
+  name: graspnet
   checkpoint: null
   evaluator: null
   collision_check: true
@@ -260,7 +260,7 @@ sampler:
   occlusion_in_refinement: true
   rerank: true
   snap: true
-  latent_scale: 0.75
+  latent_scale: 1.0
 sim:
   name: paper
   timestep: 0.002

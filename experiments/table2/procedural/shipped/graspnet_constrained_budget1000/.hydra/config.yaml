@@ -93,6 +93,7 @@ sampler:
   occlusion_in_refinement: true
   rerank: true
   snap: true
+  latent_scale: 1.0
 sim:
   name: paper
   timestep: 0.002

@@ -123,8 +123,8 @@ hydra:
     name: benchmark
     chdir: null
     override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=1000,mode=constrained,progress=False,sampler=graspnet
-    id: '1'
-    num: 1
+    id: '0'
+    num: 0
     config_name: benchmark
     env_set: {}
     env_copy: []
