@@ -96,60 +96,48 @@ from_git() { # from_git COMMIT DIR JOB...: each JOB's per_target.csv as committe
     fi
   done
 }
+against() { # against DIR JOB...: each of today's JOBs paired with DIR's (the rows from_git put there)
+  local dir=$1; shift
+  for j in "$@"; do pair "$RUNS/$j" "$dir/$j"; done
+}
 PREV=runs/previous-2c33fa0
 from_git 2c33fa0 $PREV shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 \
   shipped/vcgs_constrained_budget1000 norerank/vcgs_$B100 norerank/graspnet_$B100 builtin14/vcgs_$B100
 # The rows of the weights shipped before the fourth round (commit bb6b492: vcgs on procedural250),
 # as committed then: the same store and areas, so they pair with today's.
 PREV4=runs/previous-bb6b492
-from_git bb6b492 $PREV4 shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$B100
+R4_JOBS="shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$B100"
+from_git bb6b492 $PREV4 $R4_JOBS
 # The rows of the weights shipped before the fifth round (commit fcf030b: vcgs on procedural650,
 # the other three networks on procedural250), as committed then.
 PREV5=runs/previous-fcf030b
-from_git fcf030b $PREV5 shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 \
-  collision/vcgs_$B100 builtin14/vcgs_$B100 builtin14/graspnet_$B100 \
-  shipped/vcgs_constrained_budget1000 shipped/graspnet_constrained_budget1000
+R5_JOBS="shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 collision/vcgs_$B100
+  builtin14/vcgs_$B100 builtin14/graspnet_$B100 shipped/vcgs_constrained_budget1000
+  shipped/graspnet_constrained_budget1000"
+from_git fcf030b $PREV5 $R5_JOBS
 # The rows of the weights shipped before the sixth round (commit 4c8b0f0: vcgs without the
 # collision penalty), as committed then.
 PREV6=runs/previous-4c8b0f0
-from_git 4c8b0f0 $PREV6 shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$B100 \
-  shipped/vcgs_constrained_budget1000
+R6_JOBS="shipped/vcgs_$B100 collision/vcgs_$B100 builtin14/vcgs_$B100 shipped/vcgs_constrained_budget1000"
+from_git 4c8b0f0 $PREV6 $R6_JOBS
 # The rows of the evaluator shipped before the seventh round (commit 7703b3c: on-policy grasps
 # of 126 objects), as committed then.
 PREV7=runs/previous-7703b3c
-from_git 7703b3c $PREV7 shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 \
-  shipped_random/vcgs_$B100 builtin14/vcgs_$B100 builtin14/graspnet_$B100 \
-  shipped/vcgs_constrained_budget1000 shipped/graspnet_constrained_budget1000
+R7_JOBS="shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 shipped_random/vcgs_$B100
+  builtin14/vcgs_$B100 builtin14/graspnet_$B100 shipped/vcgs_constrained_budget1000
+  shipped/graspnet_constrained_budget1000"
+from_git 7703b3c $PREV7 $R7_JOBS
 {
   # The seventh round (the evaluator on the on-policy grasps of 251 objects, the re-ranker
   # refitted, 2026-12-24) against the sixth (7703b3c).
-  pair $RUNS/shipped/vcgs_$B100 $PREV7/shipped/vcgs_$B100
-  pair $RUNS/shipped/graspnet_$B100 $PREV7/shipped/graspnet_$B100
-  pair $RUNS/shipped/graspnet_tai_$B100 $PREV7/shipped/graspnet_tai_$B100
-  pair $RUNS/shipped_random/vcgs_$B100 $PREV7/shipped_random/vcgs_$B100
-  pair $RUNS/builtin14/vcgs_$B100 $PREV7/builtin14/vcgs_$B100
-  pair $RUNS/builtin14/graspnet_$B100 $PREV7/builtin14/graspnet_$B100
-  pair $RUNS/shipped/vcgs_constrained_budget1000 $PREV7/shipped/vcgs_constrained_budget1000
-  pair $RUNS/shipped/graspnet_constrained_budget1000 $PREV7/shipped/graspnet_constrained_budget1000
+  against $PREV7 $R7_JOBS
   # The sixth round (vcgs with the collision penalty, 2026-12-24) against the fifth (4c8b0f0).
-  pair $RUNS/shipped/vcgs_$B100 $PREV6/shipped/vcgs_$B100
-  pair $RUNS/collision/vcgs_$B100 $PREV6/collision/vcgs_$B100
-  pair $RUNS/builtin14/vcgs_$B100 $PREV6/builtin14/vcgs_$B100
-  pair $RUNS/shipped/vcgs_constrained_budget1000 $PREV6/shipped/vcgs_constrained_budget1000
+  against $PREV6 $R6_JOBS
   # The fifth round (graspnet, graspnet_tai, the evaluator and the re-ranker on procedural650,
   # 2026-12-24) against the fourth (fcf030b), whose graspnet rows are the third round's networks.
-  pair $RUNS/shipped/vcgs_$B100 $PREV5/shipped/vcgs_$B100
-  pair $RUNS/shipped/graspnet_$B100 $PREV5/shipped/graspnet_$B100
-  pair $RUNS/shipped/graspnet_tai_$B100 $PREV5/shipped/graspnet_tai_$B100
-  pair $RUNS/collision/vcgs_$B100 $PREV5/collision/vcgs_$B100
-  pair $RUNS/builtin14/vcgs_$B100 $PREV5/builtin14/vcgs_$B100
-  pair $RUNS/builtin14/graspnet_$B100 $PREV5/builtin14/graspnet_$B100
-  pair $RUNS/shipped/vcgs_constrained_budget1000 $PREV5/shipped/vcgs_constrained_budget1000
-  pair $RUNS/shipped/graspnet_constrained_budget1000 $PREV5/shipped/graspnet_constrained_budget1000
+  against $PREV5 $R5_JOBS
   # The fourth round (vcgs fine-tuned on procedural650, 2026-12-24) against the third (bb6b492).
-  pair $RUNS/shipped/vcgs_$B100 $PREV4/shipped/vcgs_$B100
-  pair $RUNS/collision/vcgs_$B100 $PREV4/collision/vcgs_$B100
-  pair $RUNS/builtin14/vcgs_$B100 $PREV4/builtin14/vcgs_$B100
+  against $PREV4 $R4_JOBS
   # A budget that pays (both with the snap, since 2026-12-24): 1000 against 100, and vcgs at 100
   # against graspnet at 1000.
   pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
