@@ -181,3 +181,49 @@ def test_a_subset_of_objects_is_evenly_spaced_and_recorded(
     assert set(grasps.arrays["object"].tolist()) == {0}
     assert json.loads((tmp_path / "meta.json").read_text())["objects"] == 1
     assert sorted(p.name for p in (tmp_path / "shards").iterdir()) == ["object_00000.npz"]
+
+
+def test_hulls_are_decomposed_in_parallel_once(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import dataclasses
+
+    import cgs.sim.decompose as decompose
+    from cgs.data.config import ProceduralObjectsConfig
+    from cgs.data.onpolicy import prefetch_hulls
+    from cgs.data.pipeline import generate
+    from cgs.data.store import CongStore
+    from cgs.data.testing import tiny_config
+
+    cfg = tiny_config(tmp_path / "meshes.zarr", label="geometric", views=1)
+    families = ["pebble", "screwdriver", "wrench", "hammer"]
+    cfg = dataclasses.replace(
+        cfg, objects=ProceduralObjectsConfig(count=4, seed=5, families=families)
+    )
+    generate(cfg)
+    rows = list(range(CongStore(cfg.out).counts["objects"]))  # objects with no positive: skipped
+    assert len(rows) >= 2
+    calls: list[str] = []
+    real = decompose.run_in_child
+
+    def counted(*args, **kwargs):  # type: ignore[no-untyped-def]
+        calls.append(str(args[0]))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(decompose, "run_in_child", counted)
+    assert prefetch_hulls(cfg.out, rows, workers=2, progress=False) == len(rows)
+    assert len(calls) >= len(rows)  # one CoACD child per mesh at least
+    cached = sorted(p.name for p in (Path(cfg.out) / "cache").iterdir())
+    assert cached, "no hulls were cached"
+    calls.clear()
+    assert prefetch_hulls(cfg.out, rows, workers=2, progress=False) == len(rows)
+    CongStore(cfg.out).sim_object(1)
+    assert calls == []  # every later use loads the cache
+    with pytest.raises(ValueError, match="workers"):
+        prefetch_hulls(cfg.out, [0], workers=0)
+
+
+def test_builtin_objects_need_no_hulls(tiny_store: Path) -> None:
+    from cgs.data.onpolicy import prefetch_hulls
+
+    assert prefetch_hulls(tiny_store, [0, 1, 2], workers=2, progress=False) == 0

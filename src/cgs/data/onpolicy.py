@@ -32,6 +32,8 @@ import itertools
 import json
 import logging
 import os
+import time
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +46,7 @@ __all__ = [
     "label_sampler_grasps",
     "load_onpolicy",
     "object_rows",
+    "prefetch_hulls",
 ]
 
 log = logging.getLogger("cgs.data.onpolicy")
@@ -128,6 +131,68 @@ def object_rows(n_objects: int, objects: int | None = None) -> np.ndarray:
     return np.unique(np.linspace(0, n_objects - 1, int(objects)).round().astype(np.int64))
 
 
+def _decompose_one(store_path: str, obj: int) -> tuple[int, float]:
+    """(row, seconds): build object row ``obj``'s simulator object once, so that its CoACD
+    hulls land in the store's cache (a worker of :func:`prefetch_hulls`)."""
+    from cgs.data.store import CongStore
+
+    t = time.perf_counter()
+    CongStore(store_path).sim_object(obj)
+    return obj, time.perf_counter() - t
+
+
+def prefetch_hulls(
+    store_path: str | Path, rows: list[int], workers: int = 2, progress: bool = True
+) -> int:
+    """Decompose the meshes of object ``rows`` into the store's hull cache, ``workers`` at a
+    time, before the shake test needs them one object at a time.
+
+    CoACD runs on one core and takes seconds to minutes per mesh, so done lazily inside the
+    labelling loop it leaves the other cores idle. Each decomposition already runs in a child
+    interpreter (:func:`cgs.sim.decompose.run_in_child`), so threads that wait on them keep
+    ``workers`` cores busy. Objects made of primitives (builtin ones)
+    need no hulls and are skipped; hulls already in the cache load in a moment. The cache
+    (``<store>/cache``) keeps what finished, so an interrupted prefetch resumes.
+
+    Returns:
+        The number of mesh objects prepared.
+
+    Raises:
+        ValueError: ``workers`` is not an integer >= 1.
+    """
+    from cgs.data.store import CongStore
+
+    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+        raise ValueError(f"workers: expected an integer >= 1, got {workers!r}")
+    store = CongStore(store_path)
+    meshes = [int(o) for o in rows if store.object_asset(int(o)).parts is None]
+    if not meshes:
+        return 0
+    bar = tqdm(total=len(meshes), desc="hulls", unit="obj", disable=not progress)
+    if workers == 1 or len(meshes) == 1:
+        for o in meshes:
+            _decompose_one(str(store.path), o)
+            bar.update(1)
+    else:
+        with ThreadPoolExecutor(min(int(workers), len(meshes))) as ex:
+            pending: set[Future[tuple[int, float]]] = {
+                ex.submit(_decompose_one, str(store.path), o) for o in meshes
+            }
+            try:
+                while pending:
+                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for f in done:
+                        obj, seconds = f.result()
+                        bar.update(1)
+                        bar.set_postfix(row=obj, s=f"{seconds:.0f}")
+            except BaseException:
+                for f in pending:
+                    f.cancel()
+                raise
+    bar.close()
+    return len(meshes)
+
+
 def _pick_examples(store: Any, obj: int, k: int, rng: np.random.Generator) -> np.ndarray:
     """``k`` example indices (split ``all``) of object row ``obj``, spread over its views."""
     a, b = int(store.example_offsets[obj]), int(store.example_offsets[obj + 1])
@@ -168,7 +233,8 @@ def label_sampler_grasps(
         grasps_per_example: grasps each sampler draws per target area.
         sim: the shake test's preset (``conf/sim``).
         seed: randomness of the example choice and the samplers.
-        workers: shake-test processes.
+        workers: shake-test processes; with more than one, the CoACD hulls of the objects
+            still to label are first decomposed in as many processes (:func:`prefetch_hulls`).
         progress: a progress bar over objects.
         snap: the raw grasps snapped free first, as the shipped samplers score them
             (:mod:`cgs.sampling.snap`; grasps it finds no free pose for stay raw), so the
@@ -188,6 +254,7 @@ def label_sampler_grasps(
     for name, v in (
         ("examples_per_object", examples_per_object),
         ("grasps_per_example", grasps_per_example),
+        ("workers", workers),
     ):
         if isinstance(v, bool) or int(v) != v or v < 1:
             raise ValueError(f"{name}: expected an integer >= 1, got {v!r}")
@@ -236,6 +303,9 @@ def label_sampler_grasps(
                 GraspSampler.from_pretrained(str(s), evaluator=False, collision_check=on, snap=on)
             )
     cfg = load_sim_config(sim)
+    todo = [o for o in rows.tolist() if not (shards / f"object_{o:05d}.npz").is_file()]
+    if workers > 1 and len(todo) > 1:
+        prefetch_hulls(store_path, todo, workers, progress)
     bar = tqdm(rows.tolist(), desc="on-policy objects", disable=not progress)
     for obj in bar:
         shard = shards / f"object_{obj:05d}.npz"
