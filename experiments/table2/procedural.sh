@@ -127,7 +127,15 @@ R7_JOBS="shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 sh
   builtin14/vcgs_$B100 builtin14/graspnet_$B100 shipped/vcgs_constrained_budget1000
   shipped/graspnet_constrained_budget1000"
 from_git 7703b3c $PREV7 $R7_JOBS
+# The rows of the evaluator shipped before the eighth round (commit a696c68: on-policy grasps
+# of 251 objects), as committed then.
+PREV8=runs/previous-a696c68
+R8_JOBS="$R7_JOBS"
+from_git a696c68 $PREV8 $R8_JOBS
 {
+  # The eighth round (the evaluator on the on-policy grasps of all 502 objects, the re-ranker
+  # refitted, 2026-12-24) against the seventh (a696c68).
+  against $PREV8 $R8_JOBS
   # The seventh round (the evaluator on the on-policy grasps of 251 objects, the re-ranker
   # refitted, 2026-12-24) against the sixth (7703b3c).
   against $PREV7 $R7_JOBS

@@ -57,7 +57,7 @@ learns from the trained samplers' own grasps (:data:`ONPOLICY`)."""
 
 ONPOLICY: dict[str, Any] = {
     "samplers": ["vcgs", "graspnet", "graspnet_tai"],
-    "objects": 251,
+    "objects": None,
     "examples": 2,
     "grasps": 24,
     "snap": True,
@@ -68,8 +68,9 @@ rows (None: every object), ``grasps`` per area, snapped free as the shipped samp
 (``snap``, :mod:`cgs.sampling.snap`), shake-tested; written to ``<runs>/onpolicy`` (resumable)
 before the evaluator trains. The shake test needs each object's CoACD hulls, which a store
 rebuilt from its shipped labels has not made (0.1 s to minutes per object on the 2 cores,
-cached under ``<store>/cache``): so half of procedural650's 502 objects (the fifth round,
-2026-12-24, labelled a quarter, 126; the seventh 251)."""
+cached under ``<store>/cache``; :func:`cgs.data.onpolicy.prefetch_hulls` makes them two at a
+time first): every one of procedural650's 502 objects since the eighth round (the fifth,
+2026-12-24, labelled a quarter, 126; the seventh half, 251)."""
 
 ONPOLICY_MIX = "[0.2,0.25,0.2,0.35]"
 """``data.evaluator_mix`` of the evaluator: positives, hard negatives, simulated negatives and
