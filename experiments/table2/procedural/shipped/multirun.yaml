@@ -114,15 +114,15 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - progress=false
-    - sampler=graspnet
+    - sampler=vcgs,graspnet,graspnet_tai
     - mode=constrained
-    - budget=1000
+    - budget=100
     - benchmark.num_areas=500
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=1000,mode=constrained,progress=false,sampler=graspnet
+    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=100,mode=constrained,progress=false,sampler=vcgs,graspnet,graspnet_tai
     id: ???
     num: ???
     config_name: benchmark
@@ -152,7 +152,7 @@ hydra:
       debug: null
       experiment: null
       sim: paper
-      sampler: graspnet
+      sampler: vcgs
       benchmark_set: default
       benchmark: default
       hydra/env: default
@@ -249,7 +249,7 @@ benchmark_set:
     test_fraction: 0.99
 sampler:
   _target_: cgs.evaluation.samplers.LearnedSampler
-  name: graspnet
+  name: vcgs
   checkpoint: null
   evaluator: null
   collision_check: true
@@ -260,7 +260,7 @@ sampler:
   occlusion_in_refinement: true
   rerank: true
   snap: true
-  latent_scale: 1.0
+  latent_scale: 0.75
 sim:
   name: paper
   timestep: 0.002
@@ -337,7 +337,7 @@ sim:
   pose_noise_rad: 0.0
 store: null
 mode: constrained
-budget: 1000
+budget: 100
 seed: 0
 out: null
 force: false
