@@ -227,3 +227,26 @@ def test_builtin_objects_need_no_hulls(tiny_store: Path) -> None:
     from cgs.data.onpolicy import prefetch_hulls
 
     assert prefetch_hulls(tiny_store, [0, 1, 2], workers=2, progress=False) == 0
+
+
+def test_only_the_objects_of_the_given_splits(tiny_store: Path, tmp_path: Path) -> None:
+    import json
+
+    from cgs.data.store import SPLIT_CODES, CongStore
+
+    store = CongStore(tiny_store)
+    split = next(s for s, c in SPLIT_CODES.items() if (store.object_split == c).any())
+    want = np.flatnonzero(store.object_split == SPLIT_CODES[split]).tolist()
+    kwargs = dict(examples_per_object=1, grasps_per_example=2, workers=1, progress=False)
+    out = label_sampler_grasps(tiny_store, tmp_path, ("vcgs",), splits=(split,), **kwargs)
+    assert sorted(set(load_onpolicy(out).arrays["object"].tolist())) == want
+    assert json.loads((tmp_path / "meta.json").read_text())["splits"] == [split]
+    for bad in ("val", (), ("validation",)):
+        with pytest.raises(ValueError, match="splits"):
+            label_sampler_grasps(tiny_store, tmp_path / "bad", ("vcgs",), splits=bad, **kwargs)
+    # objects=1 keeps row 0 alone; a split it is not in leaves nothing to label.
+    other = next(s for s, c in SPLIT_CODES.items() if c != store.object_split[0])
+    with pytest.raises(ValueError, match="no object"):
+        label_sampler_grasps(
+            tiny_store, tmp_path / "none", ("vcgs",), objects=1, splits=(other,), **kwargs
+        )

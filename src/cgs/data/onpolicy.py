@@ -220,6 +220,7 @@ def label_sampler_grasps(
     progress: bool = True,
     snap: bool = False,
     objects: int | None = None,
+    splits: tuple[str, ...] | None = None,
 ) -> Path:
     """Sample each shipped (or given) sampler on the store's views and shake-test its grasps.
 
@@ -243,13 +244,24 @@ def label_sampler_grasps(
             (:func:`object_rows`; None: all). The shake test needs each object's CoACD
             hulls, which a store rebuilt from its shipped labels has not made yet (seconds
             to minutes per object), so a subset bounds the time.
+        splits: label only the objects of these splits ("train", "val", "test"; None: all),
+            say ``("val", "test")`` to measure an evaluator on the distribution it ranks
+            without labelling its training objects. An object's grasps depend only on
+            ``seed`` and its row, so the shards are those a full run makes.
 
     Returns:
         The path of ``onpolicy.npz``.
     """
-    from cgs.data.store import CongStore
+    from cgs.data.store import SPLIT_CODES, CongStore
     from cgs.sampling.api import GraspSampler
     from cgs.sim import evaluate_grasps, load_sim_config
+
+    if splits is not None:
+        if isinstance(splits, str) or not splits or any(s not in SPLIT_CODES for s in splits):
+            raise ValueError(
+                f"splits: expected a non-empty tuple of {list(SPLIT_CODES)} or None, got {splits!r}"
+            )
+        splits = tuple(sorted(set(splits), key=list(SPLIT_CODES).index))
 
     for name, v in (
         ("examples_per_object", examples_per_object),
@@ -281,6 +293,12 @@ def label_sampler_grasps(
     rows = object_rows(store.counts["objects"], objects)
     if len(rows) < store.counts["objects"]:  # likewise
         meta["objects"] = len(rows)
+    if splits is not None:  # likewise
+        codes = [SPLIT_CODES[s] for s in splits]
+        rows = rows[np.isin(store.object_split[rows], codes)]
+        if not len(rows):
+            raise ValueError(f"splits {list(splits)}: store {store_path} has no object of them")
+        meta["splits"] = list(splits)
     meta_path = out / "meta.json"
     if meta_path.is_file():
         old = json.loads(meta_path.read_text())
@@ -388,6 +406,13 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument(
         "--snap", action="store_true", help="snap the raw grasps free first, as shipped samplers do"
     )
+    p.add_argument(
+        "--splits",
+        nargs="+",
+        choices=["train", "val", "test"],
+        default=None,
+        help="label only the objects of these splits (default: all)",
+    )
     a = p.parse_args(argv)
     path = label_sampler_grasps(
         a.store,
@@ -400,6 +425,7 @@ def main(argv: list[str] | None = None) -> None:
         a.workers,
         snap=a.snap,
         objects=a.objects,
+        splits=tuple(a.splits) if a.splits else None,
     )
     print(path)
 
