@@ -128,9 +128,11 @@ R7_JOBS="shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 sh
   shipped/graspnet_constrained_budget1000"
 from_git 7703b3c $PREV7 $R7_JOBS
 # The rows of the evaluator shipped before the eighth round (commit a696c68: on-policy grasps
-# of 251 objects), as committed then.
+# of 251 objects), as committed then; the jobs rerun in the eighth round (builtin14 and graspnet
+# at 1000 were not).
 PREV8=runs/previous-a696c68
-R8_JOBS="$R7_JOBS"
+R8_JOBS="shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 shipped_random/vcgs_$B100
+  shipped/vcgs_constrained_budget1000"
 from_git a696c68 $PREV8 $R8_JOBS
 {
   # The eighth round (the evaluator on the on-policy grasps of all 502 objects, the re-ranker
@@ -146,11 +148,12 @@ from_git a696c68 $PREV8 $R8_JOBS
   against $PREV5 $R5_JOBS
   # The fourth round (vcgs fine-tuned on procedural650, 2026-12-24) against the third (bb6b492).
   against $PREV4 $R4_JOBS
-  # A budget that pays (both with the snap, since 2026-12-24): 1000 against 100, and vcgs at 100
-  # against graspnet at 1000.
+  # A budget that pays (both with the snap, since 2026-12-24): 1000 against 100, vcgs at 100
+  # against graspnet at 1000, and the two at 1000.
   pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/vcgs_$B100
   pair $RUNS/shipped/graspnet_constrained_budget1000 $RUNS/shipped/graspnet_$B100
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped/graspnet_constrained_budget1000
+  pair $RUNS/shipped/vcgs_constrained_budget1000 $RUNS/shipped/graspnet_constrained_budget1000
   # graspnet at 10,000 against its 1000, and vcgs at 100 against it.
   pair $RUNS/shipped10k/graspnet_constrained_budget10000 $RUNS/shipped/graspnet_constrained_budget1000
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped10k/graspnet_constrained_budget10000

@@ -114,15 +114,15 @@ hydra:
     - hydra.mode=MULTIRUN
     task:
     - progress=false
-    - sampler=vcgs,graspnet,graspnet_tai
+    - sampler=vcgs
     - mode=constrained
-    - budget=100
+    - budget=1000
     - benchmark.num_areas=500
     - benchmark.random_k=0
   job:
     name: benchmark
     chdir: null
-    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=100,mode=constrained,progress=false,sampler=vcgs,graspnet,graspnet_tai
+    override_dirname: benchmark.num_areas=500,benchmark.random_k=0,budget=1000,mode=constrained,progress=false,sampler=vcgs
     id: ???
     num: ???
     config_name: benchmark
@@ -337,7 +337,7 @@ sim:
   pose_noise_rad: 0.0
 store: null
 mode: constrained
-budget: 100
+budget: 1000
 seed: 0
 out: null
 force: false
