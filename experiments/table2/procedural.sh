@@ -128,11 +128,11 @@ R7_JOBS="shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 sh
   shipped/graspnet_constrained_budget1000"
 from_git 7703b3c $PREV7 $R7_JOBS
 # The rows of the evaluator shipped before the eighth round (commit a696c68: on-policy grasps
-# of 251 objects), as committed then; the jobs rerun in the eighth round (builtin14 and graspnet
-# at 1000 were not).
+# of 251 objects), as committed then; the jobs rerun in the eighth round (graspnet at 1000 was
+# not).
 PREV8=runs/previous-a696c68
 R8_JOBS="shipped/vcgs_$B100 shipped/graspnet_$B100 shipped/graspnet_tai_$B100 shipped_random/vcgs_$B100
-  shipped/vcgs_constrained_budget1000"
+  shipped/vcgs_constrained_budget1000 builtin14/vcgs_$B100 builtin14/graspnet_$B100"
 from_git a696c68 $PREV8 $R8_JOBS
 {
   # The eighth round (the evaluator on the on-policy grasps of all 502 objects, the re-ranker
