@@ -389,6 +389,8 @@ def label_sampler_grasps(
 
 def main(argv: list[str] | None = None) -> None:
     """Command line: ``python -m cgs.data.onpolicy STORE OUT [options]``."""
+    from cgs.data.store import SPLIT_CODES
+
     p = argparse.ArgumentParser(
         prog="python -m cgs.data.onpolicy", description=__doc__.split("\n\n")[0]
     )
@@ -409,7 +411,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument(
         "--splits",
         nargs="+",
-        choices=["train", "val", "test"],
+        choices=list(SPLIT_CODES),
         default=None,
         help="label only the objects of these splits (default: all)",
     )
