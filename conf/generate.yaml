@@ -52,6 +52,7 @@ render:
   tabletop_elevation_deg: [20.0, 70.0]  # line of sight above the table, degrees
   table_size: 0.6             # square table patch rendered under the object, metres
   table_removal: 0.01         # points less than this above the table (or below it) are removed, metres
+  stable_poses: canonical     # resting poses independent of float noise (trimesh: as stores before 2026-12-25)
 
 cong:
   num_queries: 50             # paper: K = 50

@@ -94,6 +94,39 @@ def test_few_areas_are_spread_over_every_object(hydra_ctx: None, tiny_store: Pat
     assert len(every) >= 2 and set(few) == set(every)
 
 
+def test_keyed_targets_survive_an_area_more_or_less() -> None:
+    """A rebuilt store with one area dropped (another stable pose, an empty area) keeps every
+    other target under ``pick=keyed``; ``spread`` shifts most of them."""
+    from cgs.evaluation.targets import pick_keyed
+
+    keys = [f"obj{o:02d}/{v}/{a}" for o in range(40) for v in range(6) for a in range(5)]
+    objects = [int(k[3:5]) for k in keys]
+    picked = {keys[i] for i in pick_keyed(keys, objects, 500)}
+    assert len(picked) == 500 and {k.split("/")[0] for k in picked} == {
+        f"obj{o:02d}" for o in range(40)
+    }
+    drop = sorted(picked)[123]
+    rest = [k for k in keys if k != drop]
+    again = {rest[i] for i in pick_keyed(rest, [int(k[3:5]) for k in rest], 500)}
+    assert len(again) == 500 and len(picked - again) == 1 and len(again - picked) == 1
+    few = pick_keyed(keys, objects, 7)  # fewer than the objects: 7 of them, one area each
+    assert len({objects[i] for i in few}) == 7
+    spread = set(np.linspace(0, len(keys) - 1, 500).round().astype(int))
+    spread_rest = {
+        keys[i] if i < keys.index(drop) else keys[i + 1]
+        for i in np.linspace(0, len(rest) - 1, 500).round().astype(int)
+    }
+    assert len({keys[i] for i in spread} - spread_rest) > 100
+
+
+def test_unknown_pick_is_refused(hydra_ctx: None, tiny_store: Path) -> None:
+    from cgs.data import CongStore
+    from cgs.evaluation.targets import select_targets
+
+    with pytest.raises(ValueError, match=r"benchmark\.pick: expected one of"):
+        select_targets(CongStore(tiny_store, split="all"), "all", 3, "constrained", pick="first")
+
+
 def test_report_picture_draws_what_each_sampler_executed(
     hydra_ctx: None, tiny_store: Path, tmp_path: Path
 ) -> None:

@@ -4,3 +4,5 @@ defaults:
   - default
   - _self_
 num_areas: 75
+# Evenly over the store's order (15 per object): the built-in set rebuilds area for area.
+pick: spread

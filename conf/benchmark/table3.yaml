@@ -6,6 +6,6 @@ defaults:
 protocol: table3
 round_size: 10
 max_sampled: 50
-# 140 of the default set's 420 areas, spread evenly over its 14 objects (10 each; the paper: 32
-# targets on a real robot).
+# 140 of the default set's areas (benchmark.pick: every object's first by key, then by key; the
+# paper: 32 targets on a real robot).
 num_areas: 140

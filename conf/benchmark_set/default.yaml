@@ -10,7 +10,7 @@
 # (r ~ U[0, R], R the bounding-box diagonal: the paper's recipe); every object in the test
 # split. Generated on first use and cached; fields are those of `python -m cgs.generate`.
 # The previous default, 14 built-in objects: benchmark_set=builtin14.
-path: ~/.cache/cgs/stores/bench-procedural49-v1
+path: ~/.cache/cgs/stores/bench-procedural49-v2  # v2: canonical stable poses (v1: benchmark_set=procedural49_v1)
 workers: 2
 objects:
   kind: procedural
@@ -22,6 +22,6 @@ objects:
     pebble, metaballs, table, stool, chair, shelf, boolean_union, boolean_difference,
     wine_glass, pillow, frame, bucket, ladle, pebble, stool, bucket, ladle, table, chair]
 grasps: {num_candidates: 400, hard_negatives: 0}
-render: {views: 3, tabletop_views: 3}
+render: {views: 3, tabletop_views: 3, stable_poses: canonical}
 cong: {num_queries: 5}
 split: {val_fraction: 0.0, test_fraction: 0.99}

@@ -59,7 +59,7 @@ def main(argv: list[str] | None = None) -> None:
     from cgs.sim import evaluate_grasps, load_sim_config
 
     store = _store(args.set)
-    targets = select_targets(store, "test", args.areas, "constrained")
+    targets = select_targets(store, "test", args.areas, "constrained", pick="spread")
     sim_cfg = load_sim_config("paper")
     opts = {} if args.occlusion_depth is None else {"occlusion_depth": args.occlusion_depth}
     if args.refine is not None:

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Table II on the default benchmark set (conf/benchmark_set/default.yaml: procedural objects of
-# every family, 7 of them held out from training, free and tabletop views), with the shipped
+# Table II on the default benchmark set as first built (benchmark_set=procedural49_v1; today's
+# default is its rebuild with canonical stable poses, v2: procedural49_v2.sh): procedural objects of
+# every family, 7 of them held out from training, free and tabletop views, with the shipped
 # weights (all four fine-tuned on procedural650 + builtin48 + the
 # ACRONYM mug; the fourth round's rows, commit fcf030b, and the third's, bb6b492, come from git) beside the weights shipped
 # before them (commit 8866ee4: builtin48 + the mug; commit 2c33fa0: procedural100, whose rows
@@ -21,7 +22,9 @@ mkdir -p "$OLD"
 for n in vcgs evaluator; do
   [ -s "$OLD/$n.ckpt" ] || git show "8866ee4:src/cgs/pretrained/$n.ckpt" > "$OLD/$n.ckpt"
 done
-AREAS=benchmark.num_areas=500
+# The rows here are the set's first build (v1: trimesh's own stable-pose order, 500 targets spread
+# over the store's order); today's default set is v2 (procedural49_v2.sh).
+AREAS="benchmark_set=procedural49_v1 benchmark.num_areas=500 benchmark.pick=spread"
 bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER (PAIRS_ONLY=1: skip;
   # ONLY="shipped collision": only the sweeps of those names, a sweep's name being its
   # subfolder or the KEY it is called with)

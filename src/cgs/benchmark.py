@@ -172,11 +172,11 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     # may the default set be generated.
     store = open_store(cfg) if cfg.get("store") is not None else None
     if store is not None:
-        targets = select_targets(store, bench.split, bench.num_areas, mode, bench.views)
+        targets = select_targets(store, bench.split, bench.num_areas, mode, bench.views, bench.pick)
     sampler = prepare_sampler(instantiate(cfg.sampler))
     if store is None:
         store = open_store(cfg)
-        targets = select_targets(store, bench.split, bench.num_areas, mode, bench.views)
+        targets = select_targets(store, bench.split, bench.num_areas, mode, bench.views, bench.pick)
     out = Path(cfg.out) if cfg.get("out") else Path(HydraConfig.get().runtime.output_dir)
     key = job_key(cfg, store, budget, seed, sampler)
     if not cfg.get("force") and (old := _finished(out, key)) is not None:

@@ -15,9 +15,10 @@ from omegaconf import OmegaConf
 from cgs.data import CongStore
 from cgs.data.config import RenderConfig
 from cgs.data.datamodule import CongDataset
+from cgs.data.objects.procedural import ProceduralObjectSet
 from cgs.data.pipeline import config_hash, generate
 from cgs.data.record import read_shard, write_shard
-from cgs.data.tabletop import crosses_plane, stable_poses
+from cgs.data.tabletop import crosses_plane, resting_rotation, stable_poses
 from cgs.data.testing import synthetic_record, tiny_config
 from cgs.data.verify import verify_store
 
@@ -42,6 +43,20 @@ def test_default_store_hashes_are_unchanged() -> None:
     assert config_hash(far) != config_hash(on)
 
 
+def test_stores_made_before_canonical_poses_keep_their_hash() -> None:
+    """The stores built before ``render.stable_poses`` pin ``trimesh`` and keep the hash of
+    their caches (and their tabletop views); a new store gets canonical poses, another hash."""
+    from cgs.train import store_config
+
+    train = store_config(OmegaConf.load(CONF / "train_store" / "procedural650.yaml"))
+    assert train.render.stable_poses == "trimesh"
+    assert config_hash(train) == "1f298fed5211fc42"  # the cached procedural650-v1's
+    canonical = dataclasses.replace(
+        train, render=dataclasses.replace(train.render, stable_poses="canonical")
+    )
+    assert config_hash(canonical) != config_hash(train)
+
+
 @pytest.mark.parametrize(
     ("kw", "field"),
     [
@@ -52,6 +67,7 @@ def test_default_store_hashes_are_unchanged() -> None:
         ({"tabletop_elevation_deg": [50.0]}, "render.tabletop_elevation_deg"),
         ({"table_size": 0.0}, "render.table_size"),
         ({"table_removal": 0.0}, "render.table_removal"),
+        ({"stable_poses": "pybullet"}, "render.stable_poses"),
     ],
 )
 def test_bad_tabletop_settings_name_the_field(kw: dict, field: str) -> None:
@@ -251,3 +267,40 @@ def test_an_object_flat_on_the_table_is_skipped_not_a_crash(
     generate(dataclasses.replace(gen, render=dataclasses.replace(gen.render, tabletop_views=1)))
     s = CongStore(out)
     assert s.counts["objects"] == 2 and not any(n.startswith("cylinder") for n in s.object_names)
+
+
+def _jitter(mesh: trimesh.Trimesh, rng: np.random.Generator) -> trimesh.Trimesh:
+    """The same surface with last-bit noise on every vertex and the vertices and faces in
+    another order: what another machine's arithmetic or a threaded mesh boolean gives."""
+    perm_v, perm_f = rng.permutation(len(mesh.vertices)), rng.permutation(len(mesh.faces))
+    vertices = mesh.vertices * (1 + rng.normal(0.0, 2e-16, mesh.vertices.shape))
+    return trimesh.Trimesh(vertices[perm_v], np.argsort(perm_v)[mesh.faces[perm_f]], process=False)
+
+
+@pytest.mark.parametrize("family", ["spatula", "vase", "bent_plate", "wrench", "jar"])
+def test_canonical_poses_do_not_depend_on_last_bits_or_order(family: str) -> None:
+    """Tied poses (a revolved vase's sides, a spatula's mirror pairs), each pose's turn about
+    the table's normal and a mirror-symmetric object's marginal faces were decided by noise
+    (a rebuilt default set differed in three objects' tabletop views): canonical poses are
+    the same for a jittered, reordered copy of the mesh."""
+    mesh = ProceduralObjectSet(1, 1000, [family]).load(0).mesh
+    poses, probs = stable_poses(mesh, family)
+    assert probs.sum() == pytest.approx(1.0) and (np.diff(probs) <= 1e-7).all()
+    rng = np.random.default_rng(0)
+    for _ in range(2):
+        poses2, probs2 = stable_poses(_jitter(mesh, rng), family)
+        assert poses2.shape == poses.shape
+        np.testing.assert_allclose(probs2, probs, atol=1e-9)
+        np.testing.assert_allclose(poses2, poses, atol=1e-6)
+
+
+def test_resting_rotation_turns_the_face_down_by_the_smallest_rotation() -> None:
+    rng = np.random.default_rng(1)
+    for d in [*rng.normal(size=(20, 3)), np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, 1.0])]:
+        R = resting_rotation(d)[:3, :3]
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0)
+        np.testing.assert_allclose(R @ (d / np.linalg.norm(d)), [0.0, 0.0, -1.0], atol=1e-12)
+        axis = np.cross(d, [0.0, 0.0, -1.0])
+        if np.linalg.norm(axis) > 1e-9:  # the turn is about d x down: that axis stays put
+            np.testing.assert_allclose(R @ axis, axis, atol=1e-12)

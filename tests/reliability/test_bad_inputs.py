@@ -622,6 +622,12 @@ CASES = [
         r"^benchmark.top_k: expected >= 1",
         id="bench-top-k-zero",
     ),
+    pytest.param(
+        lambda: BenchmarkConfig(pick="random"),
+        ValueError,
+        r"^benchmark.pick: expected keyed or spread, got 'random'",
+        id="bench-pick-unknown",
+    ),
     # --- generation config ----------------------------------------------------------------------
     pytest.param(
         _generate_config(seed=-1),

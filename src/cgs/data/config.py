@@ -179,6 +179,7 @@ TABLETOP_FIELDS = (
     "tabletop_elevation_deg",
     "table_size",
     "table_removal",
+    "stable_poses",
 )
 """The :class:`RenderConfig` fields of tabletop views: left out of the config hash when
 ``tabletop_views`` is 0, so stores made before they existed keep their hash."""
@@ -340,6 +341,11 @@ class RenderConfig:
         table_size: side of the square table patch rendered under the object, metres.
         table_removal: table points are removed as a user's pipeline does: every point less
             than this above the (known) table plane, or below it, is dropped, metres.
+        stable_poses: how the tabletop views' resting poses are computed
+            (:func:`cgs.data.tabletop.stable_poses`): ``canonical`` (the default: independent
+            of floating-point noise, so a rebuilt store has the same views) or ``trimesh``
+            (trimesh's own order and turn, as stores made before 2026-12-25; left out of the
+            config hash, so those stores keep theirs).
     """
 
     views: int = 100
@@ -355,8 +361,13 @@ class RenderConfig:
     tabletop_elevation_deg: list[float] = field(default_factory=lambda: [20.0, 70.0])
     table_size: float = 0.6
     table_removal: float = 0.01
+    stable_poses: str = "canonical"
 
     def __post_init__(self) -> None:
+        if self.stable_poses not in ("canonical", "trimesh"):
+            raise ValueError(
+                f"render.stable_poses: expected 'canonical' or 'trimesh', got {self.stable_poses!r}"
+            )
         _non_negative("render", tabletop_views=self.tabletop_views)
         _positive("render", table_size=self.table_size)
         _positive("render", table_removal=self.table_removal)

@@ -93,6 +93,8 @@ def config_hash(cfg: GenerateConfig) -> str:
     if not cfg.render.tabletop_views:  # stores made before tabletop views keep their hash
         for k in TABLETOP_FIELDS:
             d["render"].pop(k, None)
+    if d["render"].get("stable_poses") == "trimesh":  # stores made before 2026-12-25 keep theirs
+        d["render"].pop("stable_poses")
     if cfg.label.method == "sim" and d["objects"].get("kind") in ("mesh_dir", "procedural"):
         from cgs.sim.objects import MESH_DECOMPOSITION
 

@@ -5,7 +5,10 @@ a tabletop view is what a robot's camera sees of an object on a table:
 
 1. The object rests in a stable pose on the plane ``z = 0`` of a *table frame* (``+z`` up):
    the poses and their probabilities come from ``trimesh.poses.compute_stable_poses`` on the
-   object's mesh, once per object, and each view draws one by probability. When the solver
+   object's convex hull, once per object, and each view draws one by probability. The solver's
+   input is rounded and sorted, tied poses are sorted and each pose's turn about the table's
+   normal is fixed by its resting face (``render.stable_poses: canonical``), so a store
+   rebuilt on another machine gets the same views (:func:`stable_poses`). When the solver
    finds none (or fails), the object rests on the face of its convex hull that puts its centre
    of mass lowest (the lowest-energy resting face), and a warning names the object.
 2. The object's bounding box is centred on the table's ``z`` axis; the camera looks at the box
@@ -42,11 +45,19 @@ __all__ = [
     "crosses_plane",
     "lowest_pose",
     "render_tabletop_views",
+    "resting_rotation",
     "stable_poses",
     "table_camera",
 ]
 
 log = logging.getLogger(__name__)
+
+STABLE_POSE_METHODS = ("canonical", "trimesh")
+"""How :func:`stable_poses` orders and turns the poses (``render.stable_poses``)."""
+
+POSE_GRID = 1e-9
+"""Metres: the grid the hull's vertices and the centre of mass are rounded to before the
+canonical pose solve, far below any shape's detail and far above floating-point noise."""
 
 
 class TabletopViewError(RuntimeError):
@@ -65,36 +76,112 @@ def _rest_on_table(mesh: trimesh.Trimesh, T: np.ndarray) -> np.ndarray:
     return out
 
 
-def lowest_pose(mesh: trimesh.Trimesh) -> np.ndarray:
+def resting_rotation(down: np.ndarray) -> np.ndarray:
+    """(4, 4) the smallest rotation turning the object-frame direction ``down`` to ``-z``.
+
+    A pose rests on a face whatever its turn about the table's normal; fixing that turn by
+    ``down`` alone makes a pose a smooth function of the mesh, so a mesh whose last bits differ
+    (another machine's arithmetic, another face order) gets the same pose, not one turned by
+    an arbitrary angle.
+    """
+    d = np.asarray(down, np.float64)
+    d = d / np.linalg.norm(d)
+    t = np.array([0.0, 0.0, -1.0])
+    v, c = np.cross(d, t), float(d @ t)
+    s2 = float(v @ v)
+    R = np.eye(4)
+    if s2 < 1e-18:  # already down, or straight up: a half turn about x
+        if c < 0:
+            R[:3, :3] = np.diag([1.0, -1.0, -1.0])
+        return R
+    K = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    R[:3, :3] = np.eye(3) + K + K @ K * ((1.0 - c) / s2)
+    return R
+
+
+def _canonical_solve(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray]:
+    """trimesh's pose solve on input that does not depend on the mesh's last bits or order.
+
+    The solver sees only the convex hull and the centre of mass, so it gets the hull of the
+    vertices rounded to :data:`POSE_GRID` and sorted (duplicates merged), and the centre of mass
+    rounded the same way: two meshes that differ by floating-point noise or by their vertex
+    and face order give the solver the same numbers. (On a mirror-symmetric object the centre
+    of mass lies on the edge between mirror faces, and which of them is stable is decided by
+    the last bit.)
+    """
+    com = np.asarray(mesh.center_mass if mesh.is_volume else mesh.centroid, np.float64)
+    grid = np.unique(np.round(np.asarray(mesh.vertices, np.float64) / POSE_GRID), axis=0)
+    hull = trimesh.convex.convex_hull(grid * POSE_GRID)
+    return trimesh.poses.compute_stable_poses(
+        hull, center_mass=np.round(com / POSE_GRID) * POSE_GRID
+    )
+
+
+def _canonical_order(poses: np.ndarray, probs: np.ndarray) -> np.ndarray:
+    """Indices of ``poses`` most likely first, ties in the order of their resting direction.
+
+    trimesh orders poses of equal probability (a symmetric object's) by floating-point noise,
+    and a view draws a pose by its index. Ties are probabilities within 1e-7 of the next one
+    down (noise moves them by about 1e-9), directions compared to 1e-4.
+    """
+    by_prob = np.argsort(-probs, kind="stable")
+    tie_group = np.concatenate([[0], np.cumsum(-np.diff(probs[by_prob]) > 1e-7)])
+    down = -poses[by_prob, 2, :3]  # the resting face's outward normal, object frame
+    return by_prob[np.lexsort((*np.round(down, 4).T[::-1], tie_group))]
+
+
+def lowest_pose(mesh: trimesh.Trimesh, method: str = "canonical") -> np.ndarray:
     """(4, 4) ``T_table_obj`` resting the mesh on the convex-hull face nearest its centre of
-    mass (the lowest centre of mass of any face: the lowest-energy resting face)."""
+    mass (the lowest centre of mass of any face: the lowest-energy resting face), turned by
+    :func:`resting_rotation` (``method="trimesh"``: by ``trimesh.geometry.align_vectors``, as
+    stores made before 2026-12-25 were)."""
     com = np.asarray(mesh.center_mass if mesh.is_volume else mesh.centroid, np.float64)
     try:
         hull = mesh.convex_hull
         normals = np.asarray(hull.face_normals, np.float64)
         heights = np.einsum("fj,fj->f", normals, hull.triangles[:, 0] - com)
         n = normals[int(np.argmin(heights))]
-        R = trimesh.geometry.align_vectors(n, [0.0, 0.0, -1.0])
+        if method == "trimesh":
+            R = trimesh.geometry.align_vectors(n, [0.0, 0.0, -1.0])
+        else:
+            R = resting_rotation(n)
     except Exception:  # a flat or degenerate mesh has no hull: rest it as it is
         R = np.eye(4)
     return _rest_on_table(mesh, np.asarray(R, np.float64))
 
 
-def stable_poses(mesh: trimesh.Trimesh, name: str = "object") -> tuple[np.ndarray, np.ndarray]:
+def stable_poses(
+    mesh: trimesh.Trimesh, name: str = "object", method: str = "canonical"
+) -> tuple[np.ndarray, np.ndarray]:
     """The object's stable resting poses on the table and their probabilities.
 
     Args:
         mesh: object surface, object frame.
         name: the object's name, for the warning of the fallback.
+        method: ``"canonical"`` (the default): poses that do not depend on the mesh's last
+            bits or its vertex and face order, so a store rebuilt on another machine gets the
+            same tabletop views (:func:`_canonical_solve`, ties sorted by resting direction,
+            each pose the smallest rotation of its resting face to the table,
+            :func:`resting_rotation`); ``"trimesh"``: trimesh's poses as it returns them (the
+            stores made before 2026-12-25; on 42 of the default set's 45 meshes last-bit noise
+            changes them).
 
     Returns:
         poses: (K, 4, 4) float64 ``T_table_obj``, each resting on ``z = 0`` with its bounding
             box centred on the ``z`` axis.
-        probs: (K,) float64 probabilities, summing to 1. When the solver finds no pose (or
-            fails), K = 1: :func:`lowest_pose`, with a logged warning.
+        probs: (K,) float64 probabilities, summing to 1 (canonical: most likely first). When
+            the solver finds no pose (or fails), K = 1: :func:`lowest_pose`, with a logged
+            warning.
     """
+    if method not in STABLE_POSE_METHODS:
+        raise ValueError(
+            f"render.stable_poses: expected one of {list(STABLE_POSE_METHODS)}, got {method!r}"
+        )
     try:
-        poses, probs = trimesh.poses.compute_stable_poses(mesh)
+        if method == "canonical":
+            poses, probs = _canonical_solve(mesh)
+        else:
+            poses, probs = trimesh.poses.compute_stable_poses(mesh)
         poses, probs = np.asarray(poses, np.float64), np.asarray(probs, np.float64)
         reason = "it found none"
     except Exception as e:  # qhull and the solver raise several kinds on degenerate meshes
@@ -108,9 +195,13 @@ def stable_poses(mesh: trimesh.Trimesh, name: str = "object") -> tuple[np.ndarra
             name,
             reason,
         )
-        return lowest_pose(mesh)[None], np.ones(1)
-    poses, probs = poses[ok], probs[ok]
-    return np.stack([_rest_on_table(mesh, T) for T in poses]), probs / probs.sum()
+        return lowest_pose(mesh, method)[None], np.ones(1)
+    poses, probs = poses[ok], probs[ok] / probs[ok].sum()
+    if method == "trimesh":
+        return np.stack([_rest_on_table(mesh, T) for T in poses]), probs
+    order = _canonical_order(poses, probs)
+    rested = [_rest_on_table(mesh, resting_rotation(-poses[i, 2, :3])) for i in order]
+    return np.stack(rested), probs[order]
 
 
 def table_camera(
@@ -177,7 +268,7 @@ def render_tabletop_views(
             than ``cfg.table_removal`` in every stable pose).
     """
     rays = camera_rays(cfg.width, cfg.height, cfg.fov_deg)
-    poses, probs = stable_poses(mesh, name)
+    poses, probs = stable_poses(mesh, name, cfg.stable_poses)
     V = cfg.tabletop_views
     pts_out = np.zeros((V, cfg.num_points, 3), np.float32)
     T_out = np.zeros((V, 4, 4), np.float32)

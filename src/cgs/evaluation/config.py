@@ -35,8 +35,12 @@ class BenchmarkConfig:
     Attributes:
         protocol: "table2" or "table3" (see :data:`PROTOCOLS`).
         split: which object split of the store to evaluate ("test" holds out objects).
-        num_areas: at most this many target areas, spread evenly in store order (object, view, FPS
-            order); the default set is sized so that all of its areas are used.
+        num_areas: at most this many target areas, chosen by ``pick``; by default every area
+            of the split is used.
+        pick: how ``num_areas`` areas are chosen from more: ``keyed`` (by a hash of each
+            area's object, view and area index, so a rebuilt store gets the same targets) or
+            ``spread`` (evenly over the store's order, the rows measured before 2026-12-25;
+            :data:`cgs.evaluation.targets.PICKS`).
         top_k: Table II: grasps executed per target, the sampler's best by score (paper: 10).
         random_k: Table II: also execute this many kept grasps drawn at random (no ranking),
             so that the sampler's own success is reported beside the ranked top-k (0: off).
@@ -56,6 +60,7 @@ class BenchmarkConfig:
     protocol: str = "table2"
     split: str = "test"
     num_areas: int = 100000
+    pick: str = "keyed"
     top_k: int = 10
     random_k: int = 10
     on_target_d: float = 0.02
@@ -72,6 +77,8 @@ class BenchmarkConfig:
             raise ValueError(
                 f"benchmark.protocol: expected one of {list(PROTOCOLS)}, got {self.protocol!r}"
             )
+        if self.pick not in ("keyed", "spread"):
+            raise ValueError(f"benchmark.pick: expected keyed or spread, got {self.pick!r}")
         if self.views not in VIEWS:
             raise ValueError(f"benchmark.views: expected one of {list(VIEWS)}, got {self.views!r}")
         if self.split not in ("train", "val", "test", "all"):

@@ -6,6 +6,7 @@ Frames: every array of a :class:`Target` is in the view's camera frame, as the s
 
 from __future__ import annotations
 
+import hashlib
 from collections import defaultdict
 from dataclasses import dataclass
 from typing import Any
@@ -15,7 +16,14 @@ from scipy.spatial import cKDTree
 
 from cgs.geometry import center_points
 
-__all__ = ["Target", "load_target", "select_targets"]
+__all__ = ["PICKS", "Target", "area_key", "load_target", "pick_keyed", "select_targets"]
+
+PICKS = ("keyed", "spread")
+"""``benchmark.pick``: how ``num_areas`` of a split's areas are chosen when it has more.
+``keyed`` (the default): by a hash of each area's key (:func:`area_key`), every object's first
+area before any second one, so that a store rebuilt with an area more or less elsewhere gets the
+same targets everywhere else; ``spread``: evenly over the store's order (the rows measured
+before 2026-12-25), which one area more or less shifts for every target after it."""
 
 
 @dataclass
@@ -57,19 +65,46 @@ class Target:
         return "free" if self.plane is None else "tabletop"
 
 
+def area_key(store: Any, index: int) -> str:
+    """``object/view/area``: store example ``index``'s object name, its view's place among the
+    object's views and its FPS area index in that view, which name the same area in any
+    rebuild of the store (its place in the store's order does not)."""
+    e, obj = store.global_index(int(index))
+    view = int(store._scalar("examples/view", e)) - int(store.view_offsets[obj])
+    return f"{store.object_names[obj]}/{view}/{int(store._scalar('examples/query', e))}"
+
+
+def pick_keyed(keys: list[str], objects: list[int], num: int) -> np.ndarray:
+    """Positions of ``num`` of the ``keys`` (areas of the ``objects`` rows), in their order.
+
+    Each key is ranked by its SHA-256; every object's best-ranked area comes first (by rank,
+    so that ``num`` below the number of objects still visits ``num`` of them), then the rest
+    by rank. An area added or dropped changes at most the one or two picks it takes or frees.
+    """
+    rank = np.array([int.from_bytes(hashlib.sha256(k.encode()).digest()[:8], "big") for k in keys])
+    order = np.argsort(rank, kind="stable")
+    first: dict[int, int] = {}
+    for i in order:
+        first.setdefault(int(objects[i]), int(i))
+    firsts = sorted(first.values(), key=lambda i: rank[i])
+    rest = [int(i) for i in order if int(i) not in set(firsts)]
+    return np.sort(np.array((firsts + rest)[:num], np.int64))
+
+
 def select_targets(
-    store: Any, split: str, num_areas: int, mode: str, views: str = "all"
+    store: Any, split: str, num_areas: int, mode: str, views: str = "all", pick: str = "keyed"
 ) -> dict[int, list[int]]:
     """Store indices of the targets, grouped by object row, in store order.
 
     Args:
         store: a :class:`cgs.data.CongStore` (split "all").
         split: the object split evaluated.
-        num_areas: at most this many areas, spread evenly over the split in store order (so a
-            small number still visits every object).
+        num_areas: at most this many areas, chosen by ``pick`` (either way a small number
+            still visits every object).
         mode: "constrained" (every area) or "unconstrained" (one target per view: its first
             area's index stands for the whole view).
         views: "all", "free" (views without a table plane) or "tabletop" (views with one).
+        pick: "keyed" or "spread" (:data:`PICKS`).
 
     Raises:
         ValueError: the split has no target areas (the message lists the areas per split), or
@@ -93,8 +128,14 @@ def select_targets(
                 f"split), got none of its {len(areas)} areas"
             )
         areas = areas[keep]
-    if len(areas) > num_areas:
+    if pick not in PICKS:
+        raise ValueError(f"benchmark.pick: expected one of {list(PICKS)}, got {pick!r}")
+    if len(areas) > num_areas and pick == "spread":
         areas = areas[np.unique(np.linspace(0, len(areas) - 1, num_areas).round().astype(np.int64))]
+    elif len(areas) > num_areas:
+        keys = [area_key(store, int(i)) for i in areas]
+        objects = [store.global_index(int(i))[1] for i in areas]
+        areas = areas[pick_keyed(keys, objects, num_areas)]
     if len(areas) == 0:
         have = {k: len(store.split_indices(k)) for k in ("train", "val", "test")}
         raise ValueError(
