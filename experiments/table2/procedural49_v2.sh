@@ -24,6 +24,8 @@ bench() { # bench SUBFOLDER OVERRIDES...: one sweep into RUNS/SUBFOLDER and its 
 bench shipped sampler=vcgs,graspnet,graspnet_tai mode=constrained budget=100 $AREAS benchmark.random_k=0
 bench shipped_random sampler=vcgs mode=constrained budget=100 $AREAS
 bench shipped1000 sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0
+bench shipped500 sampler=vcgs,graspnet mode=constrained budget=500 $AREAS benchmark.random_k=0
+bench shipped10k sampler=graspnet mode=constrained budget=10000 $AREAS benchmark.random_k=0
 pair() {
   if [ ! -f "$1/per_target.csv" ] || [ ! -f "$2/per_target.csv" ]; then
     echo "(not run yet: $1 or $2)"; echo; return 0
@@ -39,5 +41,10 @@ B1000=constrained_budget1000
   pair $RUNS/shipped1000/graspnet_$B1000 $RUNS/shipped/graspnet_$B100
   pair $RUNS/shipped1000/vcgs_$B1000 $RUNS/shipped1000/graspnet_$B1000
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped1000/graspnet_$B1000
+  pair $RUNS/shipped500/vcgs_constrained_budget500 $RUNS/shipped/vcgs_$B100
+  pair $RUNS/shipped500/graspnet_constrained_budget500 $RUNS/shipped/graspnet_$B100
+  pair $RUNS/shipped500/vcgs_constrained_budget500 $RUNS/shipped500/graspnet_constrained_budget500
+  pair $RUNS/shipped10k/graspnet_constrained_budget10000 $RUNS/shipped1000/graspnet_$B1000
+  pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped10k/graspnet_constrained_budget10000
 } > $RUNS/paired.txt
 cat $RUNS/paired.txt
