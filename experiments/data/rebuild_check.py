@@ -61,8 +61,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{k:28s} DIFFERENT shapes {shapes}")
             bad.append(k)
             continue
-        exact = bool(np.array_equal(x, y))
-        close = exact or (x.dtype.kind == "f" and bool(np.allclose(x, y, atol=1e-6)))
+        floats = x.dtype.kind == "f"  # a free view's plane is NaN in both: equal
+        exact = bool(np.array_equal(x, y, equal_nan=floats))
+        close = exact or (floats and bool(np.allclose(x, y, atol=1e-6, equal_nan=True)))
         print(f"{k:28s} {'same' if exact else 'within 1e-6' if close else 'DIFFERENT'}")
         if not close:
             bad.append(k)
