@@ -625,7 +625,7 @@ CASES = [
     pytest.param(
         lambda: BenchmarkConfig(pick="random"),
         ValueError,
-        r"^benchmark.pick: expected keyed or spread, got 'random'",
+        r"^benchmark.pick: expected one of \[.keyed., .spread.\], got .random.",
         id="bench-pick-unknown",
     ),
     # --- generation config ----------------------------------------------------------------------

@@ -17,6 +17,7 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 __all__ = [
     "MODES",
     "SPLITS",
+    "STABLE_POSE_METHODS",
     "TABLETOP_FIELDS",
     "AcronymObjectsConfig",
     "BuiltinObjectsConfig",
@@ -172,6 +173,10 @@ class ProceduralObjectsConfig:
         _positive("objects", count=self.count, friction=self.friction)
         _non_negative("objects", seed=self.seed, density=self.density)
 
+
+STABLE_POSE_METHODS = ("canonical", "trimesh")
+"""``render.stable_poses``: how :func:`cgs.data.tabletop.stable_poses` orders and turns the
+tabletop views' resting poses."""
 
 TABLETOP_FIELDS = (
     "tabletop_views",

@@ -36,7 +36,7 @@ import logging
 import numpy as np
 import trimesh
 
-from cgs.data.config import RenderConfig
+from cgs.data.config import STABLE_POSE_METHODS, RenderConfig
 from cgs.data.render import camera_rays, first_hits
 from cgs.geometry import GripperSpec
 
@@ -51,9 +51,6 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
-
-STABLE_POSE_METHODS = ("canonical", "trimesh")
-"""How :func:`stable_poses` orders and turns the poses (``render.stable_poses``)."""
 
 POSE_GRID = 1e-9
 """Metres: the grid the hull's vertices and the centre of mass are rounded to before the
@@ -163,8 +160,8 @@ def stable_poses(
             same tabletop views (:func:`_canonical_solve`, ties sorted by resting direction,
             each pose the smallest rotation of its resting face to the table,
             :func:`resting_rotation`); ``"trimesh"``: trimesh's poses as it returns them (the
-            stores made before 2026-12-25; on 42 of the default set's 45 meshes last-bit noise
-            changes them).
+            stores made before 2026-12-25; last-bit noise changes them on 41 of the default
+            set's 49 meshes: ``experiments/data/pose_noise.py``).
 
     Returns:
         poses: (K, 4, 4) float64 ``T_table_obj``, each resting on ``z = 0`` with its bounding

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from hydra.core.config_store import ConfigStore
 
-__all__ = ["MODES", "PROTOCOLS", "VIEWS", "BenchmarkConfig", "register_configs"]
+__all__ = ["MODES", "PICKS", "PROTOCOLS", "VIEWS", "BenchmarkConfig", "register_configs"]
 
 MODES = ("constrained", "unconstrained")
 """``mode=``: constrained ranks only the grasps on the target area (the sampler is given the
@@ -21,6 +21,14 @@ VIEWS = ("all", "free", "tabletop")
 """``benchmark.views``: which views of the set are scored: every one, the free ones (the object
 alone, seen from any direction) or the tabletop ones (the object on a table, seen from above;
 their table plane goes to the sampler, and an executed grasp that reaches below it fails)."""
+
+PICKS = ("keyed", "spread")
+"""``benchmark.pick``: how ``num_areas`` of a split's areas are chosen when it has more.
+``keyed`` (the default): by a hash of each area's key
+(:func:`cgs.evaluation.targets.area_key`), every object's first area before any second one, so
+that a store rebuilt with an area more or less elsewhere gets the same targets everywhere else;
+``spread``: evenly over the store's order (the rows measured before 2026-12-25), which one area
+more or less shifts for every target after it."""
 
 PROTOCOLS = ("table2", "table3")
 """``benchmark.protocol``: Table II (``budget`` grasps per target, the ``top_k`` best executed)
@@ -40,7 +48,7 @@ class BenchmarkConfig:
         pick: how ``num_areas`` areas are chosen from more: ``keyed`` (by a hash of each
             area's object, view and area index, so a rebuilt store gets the same targets) or
             ``spread`` (evenly over the store's order, the rows measured before 2026-12-25;
-            :data:`cgs.evaluation.targets.PICKS`).
+            :data:`PICKS`).
         top_k: Table II: grasps executed per target, the sampler's best by score (paper: 10).
         random_k: Table II: also execute this many kept grasps drawn at random (no ranking),
             so that the sampler's own success is reported beside the ranked top-k (0: off).
@@ -77,8 +85,8 @@ class BenchmarkConfig:
             raise ValueError(
                 f"benchmark.protocol: expected one of {list(PROTOCOLS)}, got {self.protocol!r}"
             )
-        if self.pick not in ("keyed", "spread"):
-            raise ValueError(f"benchmark.pick: expected keyed or spread, got {self.pick!r}")
+        if self.pick not in PICKS:
+            raise ValueError(f"benchmark.pick: expected one of {list(PICKS)}, got {self.pick!r}")
         if self.views not in VIEWS:
             raise ValueError(f"benchmark.views: expected one of {list(VIEWS)}, got {self.views!r}")
         if self.split not in ("train", "val", "test", "all"):

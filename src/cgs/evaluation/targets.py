@@ -14,16 +14,10 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from cgs.evaluation.config import PICKS
 from cgs.geometry import center_points
 
-__all__ = ["PICKS", "Target", "area_key", "load_target", "pick_keyed", "select_targets"]
-
-PICKS = ("keyed", "spread")
-"""``benchmark.pick``: how ``num_areas`` of a split's areas are chosen when it has more.
-``keyed`` (the default): by a hash of each area's key (:func:`area_key`), every object's first
-area before any second one, so that a store rebuilt with an area more or less elsewhere gets the
-same targets everywhere else; ``spread``: evenly over the store's order (the rows measured
-before 2026-12-25), which one area more or less shifts for every target after it."""
+__all__ = ["Target", "area_key", "load_target", "pick_keyed", "select_targets"]
 
 
 @dataclass
@@ -83,11 +77,12 @@ def pick_keyed(keys: list[str], objects: list[int], num: int) -> np.ndarray:
     """
     rank = np.array([int.from_bytes(hashlib.sha256(k.encode()).digest()[:8], "big") for k in keys])
     order = np.argsort(rank, kind="stable")
-    first: dict[int, int] = {}
+    first: dict[int, int] = {}  # object row -> its best-ranked area, filled in rank order
     for i in order:
         first.setdefault(int(objects[i]), int(i))
-    firsts = sorted(first.values(), key=lambda i: rank[i])
-    rest = [int(i) for i in order if int(i) not in set(firsts)]
+    firsts = list(first.values())
+    taken = set(firsts)
+    rest = [int(i) for i in order if int(i) not in taken]
     return np.sort(np.array((firsts + rest)[:num], np.int64))
 
 
@@ -104,7 +99,7 @@ def select_targets(
         mode: "constrained" (every area) or "unconstrained" (one target per view: its first
             area's index stands for the whole view).
         views: "all", "free" (views without a table plane) or "tabletop" (views with one).
-        pick: "keyed" or "spread" (:data:`PICKS`).
+        pick: "keyed" or "spread" (:data:`cgs.evaluation.config.PICKS`).
 
     Raises:
         ValueError: the split has no target areas (the message lists the areas per split), or
