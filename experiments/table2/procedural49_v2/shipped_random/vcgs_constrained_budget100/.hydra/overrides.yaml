@@ -1,0 +1,7 @@
+- progress=False
+- benchmark_set=default
+- sampler=vcgs
+- mode=constrained
+- budget=100
+- benchmark.num_areas=500
+- benchmark.pick=keyed
