@@ -2,6 +2,7 @@ benchmark:
   protocol: table3
   split: test
   num_areas: 140
+  pick: keyed
   top_k: 10
   random_k: 10
   on_target_d: 0.02
@@ -13,7 +14,7 @@ benchmark:
   workers: 2
   views: all
 benchmark_set:
-  path: ~/.cache/cgs/stores/bench-procedural49-v1
+  path: ~/.cache/cgs/stores/bench-procedural49-v2
   workers: 2
   objects:
     kind: procedural
@@ -75,6 +76,7 @@ benchmark_set:
   render:
     views: 3
     tabletop_views: 3
+    stable_poses: canonical
   cong:
     num_queries: 5
   split:
