@@ -47,6 +47,11 @@ def test_table2_job_metrics_and_skip_on_rerun(
     assert len(rows) == 4 and all(int(r["sampled"]) == 20 for r in rows)
     assert sum(int(r["executed"]) for r in rows) == m["n_executed"]
     assert m["n_objects"] == len({r["object_id"] for r in rows})
+    from cgs.data import CongStore
+    from cgs.evaluation.targets import area_key
+
+    store = CongStore(tiny_store)  # each row names its area as any rebuild of the set does
+    assert [r["area"] for r in rows] == [area_key(store, int(r["target"])) for r in rows]
     # The executed grasps are kept, target by target, with their verdicts.
     ex = np.load(out / "executed.npz")
     assert ex["poses"].shape == (m["n_executed"], 4, 4) and len(ex["success"]) == m["n_executed"]
@@ -117,6 +122,49 @@ def test_keyed_targets_survive_an_area_more_or_less() -> None:
         for i in np.linspace(0, len(rest) - 1, 500).round().astype(int)
     }
     assert len({keys[i] for i in spread} - spread_rest) > 100
+
+
+def _per_target(path: Path, rows: list[dict]) -> Path:
+    path.mkdir(parents=True)
+    with (path / "per_target.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return path
+
+
+def test_paired_pairs_by_area_across_stores_that_number_it_otherwise(tmp_path: Path) -> None:
+    """``paired.py`` pairs two jobs by area key, so that a rebuild of the set whose store
+    indices differ (an area more before them) still pairs target for target; jobs without the
+    column pair by index, and different targets are refused."""
+    script = Path(__file__).parents[1] / "experiments" / "table2" / "paired.py"
+    areas = [f"obj{i}/0/{i % 3}" for i in range(6)]
+    held = [1, 1, 0, 1, 0, 1]
+
+    def rows(offset: int, wins: list[int], with_area: bool = True) -> list[dict]:
+        out = []
+        for i, (area, w) in enumerate(zip(areas, wins, strict=True)):
+            r = {"target": i + offset, "share_bin": "<10%", "successes": w, "executed": 1}
+            r.update({"kept": 1, "sampled": 1})
+            out.append({**r, "area": area} if with_area else r)
+        return out
+
+    def paired(a: Path, b: Path) -> subprocess.CompletedProcess:
+        cmd = [sys.executable, str(script), str(a), str(b), "--resamples", "200"]
+        return subprocess.run(cmd, capture_output=True, text=True)
+
+    a = _per_target(tmp_path / "a", rows(0, held))
+    b = _per_target(tmp_path / "b", rows(7, [0] * 6))  # the same areas, other store indices
+    out = paired(a, b)
+    assert out.returncode == 0, out.stderr
+    assert "6 paired targets" in out.stdout and "A - B +66.7 points" in out.stdout
+    c = _per_target(tmp_path / "c", rows(7, [0] * 6, with_area=False))  # no area column
+    refused = paired(a, c)
+    assert refused.returncode != 0 and "different targets" in refused.stderr
+    other = rows(0, [0] * 6)
+    other[2]["area"] = "obj9/1/0"  # one area another
+    refused = paired(a, _per_target(tmp_path / "d", other))
+    assert refused.returncode != 0 and "2 not shared" in refused.stderr
 
 
 def test_unknown_pick_is_refused(hydra_ctx: None, tiny_store: Path) -> None:

@@ -9,6 +9,9 @@ benchmark set. Prints, for the success rate (held / executed, pooled over the ta
 from a bootstrap that resamples targets (the same targets for both jobs, so that the objects
 and areas both samplers faced are paired), and the share of resamples where A - B <= 0; then
 both jobs' kept ratio and success rate per area-size bin (the target area's share of the cloud).
+Targets are paired by their area key (``object/view/area`` in ``per_target.csv``), which names
+the same area in a rebuild of the set that numbers the store otherwise, and by store index
+where a job has no such column (jobs written before it).
 Where both jobs shake-tested a random 10 of the kept grasps (``benchmark.random_k``), their
 success is compared the same way ("random-10 success").
 """
@@ -25,16 +28,35 @@ COLUMNS = ("successes", "executed", "kept", "sampled", "successes_random", "exec
 """The per-target counts compared (a job without a random 10 has none: 0)."""
 
 
-def _load(run: Path) -> dict[int, tuple[list[float], str]]:
-    """Per target: its :data:`COLUMNS` counts and its area-size bin."""
+Row = tuple[int, list[float], str, str]
+"""A target's store index, its :data:`COLUMNS` counts, its area-size bin and its area key."""
+
+
+def _load(run: Path) -> dict[int, Row]:
+    """Per target (by store index): its :class:`Row`; the area key (``object/view/area``) is
+    empty in jobs written before the column."""
     path = run / "per_target.csv"
     if not path.is_file():
         raise SystemExit(f"{run}: expected a benchmark job folder with per_target.csv, found none")
     with path.open() as f:
-        return {
-            int(r["target"]): ([float(r.get(c) or 0) for c in COLUMNS], r["share_bin"])
+        rows = [
+            (
+                int(r["target"]),
+                [float(r.get(c) or 0) for c in COLUMNS],
+                r["share_bin"],
+                r.get("area") or "",
+            )
             for r in csv.DictReader(f)
-        }
+        ]
+    return {r[0]: r for r in rows}
+
+
+def _by_area(rows: dict[int, Row]) -> dict[str, Row] | None:
+    """The same rows keyed by area, which names an area in any rebuild of the set where the
+    store index does not; None where a row has no area key."""
+    if not rows or not all(r[3] for r in rows.values()):
+        return None
+    return {r[3]: r for r in rows.values()}
 
 
 def _rate(x: np.ndarray, num: int, den: int, sel: np.ndarray | slice = slice(None)) -> np.ndarray:
@@ -49,16 +71,20 @@ def main() -> None:
     ap.add_argument("--resamples", type=int, default=10000)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    a, b = _load(args.run_a), _load(args.run_b)
+    a_rows, b_rows = _load(args.run_a), _load(args.run_b)
+    a_area, b_area = _by_area(a_rows), _by_area(b_rows)
+    # Pair by area where both jobs name their areas (a rebuild of the set may number them
+    # otherwise), else by store index; either way in the order of A's store indices.
+    a, b = (a_area, b_area) if a_area is not None and b_area is not None else (a_rows, b_rows)
     if set(a) != set(b):
         raise SystemExit(
             f"the two jobs ran on different targets ({len(a)} and {len(b)}, "
             f"{len(set(a) ^ set(b))} not shared): expected the same benchmark set"
         )
-    keys = sorted(a)
-    A = np.array([a[k][0] for k in keys])
-    B = np.array([b[k][0] for k in keys])
-    bins = np.array([a[k][1] for k in keys])
+    keys = sorted(a, key=lambda k: a[k][0])
+    A = np.array([a[k][1] for k in keys])
+    B = np.array([b[k][1] for k in keys])
+    bins = np.array([a[k][2] for k in keys])
     rng = np.random.default_rng(args.seed)
     idx = rng.integers(0, len(keys), size=(args.resamples, len(keys)))
     print(f"{args.run_a.name} (A) vs {args.run_b.name} (B), {len(keys)} paired targets")

@@ -260,7 +260,9 @@ def _write(out: Path, metrics: dict[str, Any], rows: list[dict[str, Any]]) -> No
         success=np.asarray([x for _, _, s in executed for x in s], bool),
     )
     with (out / "per_target.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        # Every column of any row (a job resumed across versions may have rows without some).
+        fields = list(dict.fromkeys(k for r in rows for k in r))
+        writer = csv.DictWriter(f, fieldnames=fields, restval="")
         writer.writeheader()
         writer.writerows(rows)
     _plot(out / "benchmark.png", metrics, rows)

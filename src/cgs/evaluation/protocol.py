@@ -81,6 +81,7 @@ def _sample(sampler: Any, t: Target, num: int, seed: int) -> tuple[SampleResult,
 def _row(t: Target, mode: str) -> dict[str, Any]:
     return {
         "target": t.index,
+        "area": t.area,
         "object_id": t.object_id,
         "object_name": t.object_name,
         "view_id": t.view_id,

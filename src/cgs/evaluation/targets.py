@@ -38,6 +38,8 @@ class Target:
         plane: (4,) table plane ``[a, b, c, d]`` of a tabletop view, camera frame (unit normal
             pointing up, towards the object); None for a free view.
         family: the object's family (``wine_glass`` of ``wine_glass_00003``).
+        area: ``object/view/area`` (:func:`area_key`): the name of the area in any rebuild of
+            the store, which its ``index`` is not.
     """
 
     index: int
@@ -52,6 +54,7 @@ class Target:
     T_cam_obj: np.ndarray
     plane: np.ndarray | None = None
     family: str = ""
+    area: str = ""
 
     @property
     def view_kind(self) -> str:
@@ -185,4 +188,5 @@ def load_target(store: Any, index: int, mode: str, d: float) -> Target:
         T_cam_obj=T,
         plane=store.view_plane(int(ex["view_id"])),
         family=family_of(str(ex["object_name"])),
+        area=area_key(store, int(index)),
     )
