@@ -189,6 +189,31 @@ def test_report_picture_draws_what_each_sampler_executed(
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
 
 
+def test_report_puts_folders_side_by_side_and_refuses_twins(
+    hydra_ctx: None, tiny_store: Path, tmp_path: Path
+) -> None:
+    """Several folders (e.g. one sweep per budget) make one table; two jobs of the same model,
+    mode and budget are refused with both named, and several folders need ``--out``."""
+    import shutil
+
+    from cgs.report import main
+
+    for budget in (10, 20):
+        _run(tiny_store, tmp_path / f"b{budget}" / "job", "sampler=antipodal", f"budget={budget}")
+    out = tmp_path / "both"
+    text = report([tmp_path / "b10", tmp_path / "b20"], out)
+    assert [int(j["budget"]) for j in collect([tmp_path / "b10", tmp_path / "b20"])] == [10, 20]
+    assert "antipodal" in text and (out / "table.png").is_file()
+    assert len(list(csv.DictReader((out / "table.csv").open()))) == 2
+    with pytest.raises(SystemExit):
+        main([str(tmp_path / "b10"), str(tmp_path / "b20")])  # no --out for two folders
+    shutil.copytree(tmp_path / "b10" / "job", tmp_path / "b20" / "again")
+    with pytest.raises(
+        ValueError, match=r"two of antipodal constrained budget 10: .*job and .*again"
+    ):
+        report([tmp_path / "b10", tmp_path / "b20"], out)
+
+
 def test_interrupted_job_resumes_from_finished_objects(
     hydra_ctx: None, tiny_store: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -48,3 +48,11 @@ B1000=constrained_budget1000
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped10k/graspnet_constrained_budget10000
 } > $RUNS/paired.txt
 cat $RUNS/paired.txt
+dirs=()
+for d in shipped shipped500 shipped1000 shipped10k; do
+  if [ -f "$RUNS/$d/table.md" ]; then dirs+=("$RUNS/$d"); fi
+done
+if [ ${#dirs[@]} -gt 0 ]; then
+  "$PY" -m cgs.report "${dirs[@]}" --out "$RUNS/budgets" > /dev/null
+  echo "the budgets side by side: $RUNS/budgets/table.md"
+fi

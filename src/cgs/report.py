@@ -1,7 +1,9 @@
-"""Tables II and III from benchmark jobs: ``python -m cgs.report DIR [--out DIR]``.
+"""Tables II and III from benchmark jobs: ``python -m cgs.report DIR [DIR ...] [--out DIR]``.
 
-Collects every ``metrics.json`` under DIR (one per job of a sweep over samplers, modes and
-budgets) and writes to ``--out`` (default DIR):
+Collects every ``metrics.json`` under each DIR (one per job of a sweep over samplers, modes and
+budgets; several DIRs put sweeps side by side, e.g. one per budget) and writes to ``--out``
+(default: the one DIR). Two jobs of the same model, mode and budget are refused, naming both:
+a table has one cell for them.
 
 - Table II jobs: ``table.md`` in the paper's layout (success, kept and time per model and
   budget, constrained and unconstrained, plus coverage and precision, and kept / success by the
@@ -21,6 +23,7 @@ import argparse
 import csv
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -36,18 +39,40 @@ def _model_key(name: str) -> tuple[int, str]:
     return (ORDER.index(base) if base in ORDER else len(ORDER), name)
 
 
-def collect(root: str | Path) -> list[dict[str, Any]]:
-    """Every benchmark ``metrics.json`` under ``root``, sorted by protocol, model, mode, budget."""
+Roots = str | Path | Sequence[str | Path]
+"""One folder of benchmark jobs, or several."""
+
+
+def _roots(roots: Roots) -> list[Path]:
+    return [Path(roots)] if isinstance(roots, str | Path) else [Path(r) for r in roots]
+
+
+def collect(roots: Roots) -> list[dict[str, Any]]:
+    """Every benchmark ``metrics.json`` under ``roots``, sorted by protocol, model, mode, budget."""
     rows = []
-    for path in sorted(Path(root).rglob("metrics.json")):
-        m = json.loads(path.read_text())
-        if {"model", "mode", "budget", "success_rate"} <= set(m):
-            m["run"] = str(path.parent)
-            rows.append(m)
+    for root in _roots(roots):
+        for path in sorted(root.rglob("metrics.json")):
+            m = json.loads(path.read_text())
+            if {"model", "mode", "budget", "success_rate"} <= set(m):
+                m["run"] = str(path.parent)
+                rows.append(m)
     return sorted(
         rows,
         key=lambda r: (r["protocol"], _model_key(r["model"]), r["mode"], int(r["budget"])),
     )
+
+
+def _refuse_twins(jobs: list[dict[str, Any]]) -> None:
+    """A ValueError naming two jobs of the same protocol, model, mode and budget, if any."""
+    seen: dict[tuple[str, str, str, int], str] = {}
+    for j in jobs:
+        key = (j["protocol"], j["model"], j["mode"], int(j["budget"]))
+        if key in seen:
+            raise ValueError(
+                f"dir: expected one job per model, mode and budget, got two of {key[1]} "
+                f"{key[2]} budget {key[3]}: {seen[key]} and {j['run']} (report them apart)"
+            )
+        seen[key] = j["run"]
 
 
 def _v(m: dict[str, Any], key: str) -> float:
@@ -393,11 +418,14 @@ def _write_csv(path: Path, jobs: list[dict[str, Any]]) -> None:
         w.writerows(rows)
 
 
-def report(root: Path, out: Path, compare: list[str] | None = None) -> str:
-    """Write the tables of the jobs under ``root`` to ``out``; returns the markdown."""
+def report(root: Roots, out: Path, compare: list[str] | None = None) -> str:
+    """Write the tables of the jobs under ``root`` (one folder or several) to ``out``; returns
+    the markdown."""
     jobs = collect(root)
     if not jobs:
-        raise ValueError(f"dir: no benchmark metrics.json under {root}")
+        names = ", ".join(str(r) for r in _roots(root))
+        raise ValueError(f"dir: no benchmark metrics.json under {names}")
+    _refuse_twins(jobs)
     out.mkdir(parents=True, exist_ok=True)
     text = ""
     t2 = [j for j in jobs if j["protocol"] == "table2"]
@@ -430,7 +458,7 @@ def report(root: Path, out: Path, compare: list[str] | None = None) -> str:
     return text
 
 
-def picture(root: Path, path: Path) -> Path:
+def picture(root: Roots, path: Path) -> Path:
     """Draw the grasps the constrained Table II jobs under ``root`` executed on one target.
 
     The jobs of the smallest budget are compared on one target: among those every job executed
@@ -452,7 +480,9 @@ def picture(root: Path, path: Path) -> Path:
         and (Path(j["run"]) / "executed.npz").is_file()
     ]
     if not jobs:
-        raise ValueError(f"--picture: no constrained Table II job with executed.npz under {root}")
+        names = ", ".join(str(r) for r in _roots(root))
+        raise ValueError(f"--picture: no constrained Table II job with executed.npz under {names}")
+    _refuse_twins(jobs)
     budget = min(int(j["budget"]) for j in jobs)
     jobs = [j for j in jobs if int(j["budget"]) == budget]
     done = {j["model"]: dict(np.load(Path(j["run"]) / "executed.npz")) for j in jobs}
@@ -493,10 +523,13 @@ def main(argv: list[str] | None = None) -> None:
     """Command-line entry point."""
     parser = argparse.ArgumentParser(prog="python -m cgs.report", description=__doc__)
     parser.add_argument(
-        "dir", type=Path, help="folder holding benchmark jobs (searched recursively)"
+        "dir",
+        type=Path,
+        nargs="+",
+        help="folder(s) holding benchmark jobs (searched recursively)",
     )
     parser.add_argument(
-        "--out", type=Path, default=None, help="folder for the tables (default: dir)"
+        "--out", type=Path, default=None, help="folder for the tables (default: the one dir)"
     )
     parser.add_argument("--compare", nargs=2, metavar=("A", "B"), help="Table III: test A < B")
     parser.add_argument(
@@ -506,14 +539,18 @@ def main(argv: list[str] | None = None) -> None:
         help="also draw the grasps each constrained job executed on one target to this PNG",
     )
     args = parser.parse_args(argv)
-    if not args.dir.is_dir():
-        parser.error(f"dir: no such folder {args.dir}")
+    for d in args.dir:
+        if not d.is_dir():
+            parser.error(f"dir: no such folder {d}")
+    if args.out is None and len(args.dir) > 1:
+        parser.error(f"--out: expected a folder for the tables of {len(args.dir)} dirs, got none")
+    out = args.out or args.dir[0]
     try:
-        text = report(args.dir, args.out or args.dir, args.compare)
+        text = report(args.dir, out, args.compare)
     except ValueError as err:
         parser.error(str(err))
     print(text, end="")
-    print(f"wrote the tables to {args.out or args.dir}")
+    print(f"wrote the tables to {out}")
     if args.picture is not None:
         try:
             print(f"wrote the picture {picture(args.dir, args.picture)}")
