@@ -25,6 +25,7 @@ bench shipped sampler=vcgs,graspnet,graspnet_tai mode=constrained budget=100 $AR
 bench shipped_random sampler=vcgs mode=constrained budget=100 $AREAS
 bench shipped1000 sampler=vcgs,graspnet mode=constrained budget=1000 $AREAS benchmark.random_k=0
 bench shipped500 sampler=vcgs,graspnet mode=constrained budget=500 $AREAS benchmark.random_k=0
+bench shipped5000 sampler=vcgs mode=constrained budget=5000 $AREAS benchmark.random_k=0
 bench shipped10k sampler=graspnet mode=constrained budget=10000 $AREAS benchmark.random_k=0
 pair() {
   if [ ! -f "$1/per_target.csv" ] || [ ! -f "$2/per_target.csv" ]; then
@@ -44,12 +45,18 @@ B1000=constrained_budget1000
   pair $RUNS/shipped500/vcgs_constrained_budget500 $RUNS/shipped/vcgs_$B100
   pair $RUNS/shipped500/graspnet_constrained_budget500 $RUNS/shipped/graspnet_$B100
   pair $RUNS/shipped500/vcgs_constrained_budget500 $RUNS/shipped500/graspnet_constrained_budget500
+  pair $RUNS/shipped1000/vcgs_$B1000 $RUNS/shipped500/vcgs_constrained_budget500
+  pair $RUNS/shipped1000/graspnet_$B1000 $RUNS/shipped500/graspnet_constrained_budget500
+  pair $RUNS/shipped5000/vcgs_constrained_budget5000 $RUNS/shipped1000/vcgs_$B1000
+  pair $RUNS/shipped5000/vcgs_constrained_budget5000 $RUNS/shipped/vcgs_$B100
   pair $RUNS/shipped10k/graspnet_constrained_budget10000 $RUNS/shipped1000/graspnet_$B1000
+  pair $RUNS/shipped10k/graspnet_constrained_budget10000 $RUNS/shipped/graspnet_$B100
+  pair $RUNS/shipped5000/vcgs_constrained_budget5000 $RUNS/shipped10k/graspnet_constrained_budget10000
   pair $RUNS/shipped/vcgs_$B100 $RUNS/shipped10k/graspnet_constrained_budget10000
 } > $RUNS/paired.txt
 cat $RUNS/paired.txt
 dirs=()
-for d in shipped shipped500 shipped1000 shipped10k; do
+for d in shipped shipped500 shipped1000 shipped5000 shipped10k; do
   if [ -f "$RUNS/$d/table.md" ]; then dirs+=("$RUNS/$d"); fi
 done
 if [ ${#dirs[@]} -gt 0 ]; then

@@ -1,0 +1,8 @@
+- progress=False
+- benchmark_set=default
+- sampler=graspnet
+- mode=constrained
+- budget=10000
+- benchmark.num_areas=500
+- benchmark.pick=keyed
+- benchmark.random_k=0

@@ -1,0 +1,8 @@
+- progress=False
+- benchmark_set=default
+- sampler=vcgs
+- mode=constrained
+- budget=5000
+- benchmark.num_areas=500
+- benchmark.pick=keyed
+- benchmark.random_k=0
