@@ -15,21 +15,9 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
-import warnings
 from pathlib import Path
 
 import numpy as np
-import zarr
-
-
-def _arrays(path: Path) -> dict[str, np.ndarray]:
-    warnings.filterwarnings("ignore", message="Object at .* is not recognized")
-    root = zarr.open_group(str(path), mode="r")
-    out = {}
-    for group in ("objects", "grasps", "views", "examples"):
-        for name, arr in root[group].arrays():
-            out[f"{group}/{name}"] = np.asarray(arr[:])
-    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -42,6 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     from hydra import compose, initialize_config_module
     from omegaconf import OmegaConf
 
+    from cgs.data.store import read_all_arrays
     from cgs.schemas import register_all
     from cgs.train import ensure_store
 
@@ -52,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out or Path(tempfile.mkdtemp(prefix="rebuild_"))
     again = OmegaConf.merge(node, {"path": str(out), "workers": args.workers})
     ensure_store(again, "the rebuild")
-    a, b = _arrays(cached), _arrays(out)
+    a, b = read_all_arrays(cached), read_all_arrays(out)
     bad = []
     for k in sorted(set(a) | set(b)):
         x, y = a.get(k), b.get(k)

@@ -16,6 +16,7 @@ from cgs.data.config import AcronymObjectsConfig, GraspConfig, MeshDirObjectsCon
 from cgs.data.objects import write_acronym_h5
 from cgs.data.pipeline import generate
 from cgs.data.record import shard_paths
+from cgs.data.store import read_all_arrays
 from cgs.data.testing import tiny_config
 
 
@@ -23,17 +24,8 @@ class Stop(Exception):
     pass
 
 
-def _arrays(path: Path) -> dict[str, np.ndarray]:
-    g = zarr.open_group(str(path), mode="r")
-    out = {}
-    for grp in ("objects", "grasps", "views", "examples"):
-        for name, arr in g[grp].arrays():
-            out[f"{grp}/{name}"] = np.asarray(arr[:])
-    return out
-
-
 def _same(a: Path, b: Path) -> None:
-    x, y = _arrays(a), _arrays(b)
+    x, y = read_all_arrays(a), read_all_arrays(b)
     assert x.keys() == y.keys()
     for k in x:
         assert np.array_equal(x[k], y[k]), k

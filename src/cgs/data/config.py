@@ -369,10 +369,9 @@ class RenderConfig:
     stable_poses: str = "canonical"
 
     def __post_init__(self) -> None:
-        if self.stable_poses not in ("canonical", "trimesh"):
-            raise ValueError(
-                f"render.stable_poses: expected 'canonical' or 'trimesh', got {self.stable_poses!r}"
-            )
+        if self.stable_poses not in STABLE_POSE_METHODS:
+            names = " or ".join(repr(m) for m in STABLE_POSE_METHODS)
+            raise ValueError(f"render.stable_poses: expected {names}, got {self.stable_poses!r}")
         _non_negative("render", tabletop_views=self.tabletop_views)
         _positive("render", table_size=self.table_size)
         _positive("render", table_removal=self.table_removal)

@@ -42,7 +42,7 @@ from cgs.data.store.layout import (
     optional_arrays,
     read_store_attrs,
 )
-from cgs.data.store.reader import CongStore
+from cgs.data.store.reader import CongStore, read_all_arrays
 from cgs.data.store.writer import (
     SHARDS_MARKER,
     CongStoreWriter,
@@ -72,6 +72,7 @@ __all__ = [
     "objects_of_rows",
     "optional_arrays",
     "prepare_out_folder",
+    "read_all_arrays",
     "read_store_attrs",
     "remove_partial_files",
     "remove_store",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import warnings
 from collections import OrderedDict
 from collections.abc import Callable
 from pathlib import Path
@@ -13,6 +14,7 @@ import zarr
 
 from cgs.data.config import SPLITS
 from cgs.data.store.layout import (
+    _GROUPS,
     REPAIR_PENDING,
     SPLIT_CODES,
     ChunkProblem,
@@ -27,7 +29,22 @@ from cgs.data.store.layout import (
     read_store_attrs,
 )
 
-__all__ = ["CongStore"]
+__all__ = ["CongStore", "read_all_arrays"]
+
+
+def read_all_arrays(path: str | Path) -> dict[str, np.ndarray]:
+    """Every array of the store at ``path``, whole, keyed ``group/name`` (``grasps/pose``):
+    for comparing two builds of a store array by array, not for training (it loads it all)."""
+    with warnings.catch_warnings():  # the store's own files (stats.json, ...) beside the groups
+        warnings.filterwarnings("ignore", message="Object at .* is not recognized")
+        root = zarr.open_group(str(path), mode="r")
+        out: dict[str, np.ndarray] = {}
+        for group in _GROUPS:
+            node = root[group]
+            if not isinstance(node, zarr.Group):
+                raise StoreFormatError(f"{path}: expected a group {group!r}, found an array")
+            out.update({f"{group}/{name}": np.asarray(arr[:]) for name, arr in node.arrays()})
+        return out
 
 
 class _LRU:
