@@ -250,3 +250,86 @@ def test_only_the_objects_of_the_given_splits(tiny_store: Path, tmp_path: Path) 
         label_sampler_grasps(
             tiny_store, tmp_path / "none", ("vcgs",), objects=1, splits=(other,), **kwargs
         )
+
+
+def test_ranked_grasps_are_the_shipped_pipelines_best_on_the_area(
+    onpolicy: Path, tiny_store: Path, tmp_path: Path
+) -> None:
+    import json
+
+    from cgs.data.store import CongStore
+    from cgs.sampling.api import GraspSampler
+
+    out = label_sampler_grasps(
+        tiny_store,
+        tmp_path / "ranked",
+        ("vcgs",),
+        examples_per_object=2,
+        grasps_per_example=3,
+        workers=1,
+        progress=False,
+        ranked=(20, 30),
+    )
+    meta = json.loads((out.parent / "meta.json").read_text())
+    assert meta["ranked"] == [20, 30] and len(meta["evaluator_sha256"]) == 2
+    got = load_onpolicy(out).arrays
+    store = CongStore(tiny_store)
+    # The first area of object 0 at budget 20: the shipped sampler's 3 best kept grasps, in
+    # order, with the seed the labelling drew for it.
+    rng = np.random.default_rng([0, 0])
+    from cgs.data.onpolicy import _pick_examples
+
+    e = int(_pick_examples(store, 0, 2, rng)[0])
+    assert int(got["example"][0]) == e
+    ex = store[e]
+    g = GraspSampler.from_pretrained("vcgs").sample(
+        ex["points"],
+        ex["target_mask"],
+        n=20,
+        seed=int(rng.integers(2**31)),
+        plane=store.view_plane(int(ex["view_id"])),
+        viewpoint=np.zeros(3),
+    )
+    want = np.linalg.inv(ex["T_cam_obj"].astype(np.float64)) @ g.kept().top(3).poses
+    np.testing.assert_allclose(got["pose"][: len(want)], want, atol=2e-4)
+    for bad in (0, (), (10, -1), True):
+        with pytest.raises(ValueError, match="ranked"):
+            label_sampler_grasps(tiny_store, tmp_path / "bad", ("vcgs",), ranked=bad)
+    with pytest.raises(ValueError, match="shipped names"):
+        label_sampler_grasps(tiny_store, tmp_path / "bad", ("x.ckpt",), ranked=10)
+
+
+def test_merged_folders_serve_every_part_with_its_sampler_named(
+    onpolicy: Path, tiny_store: Path, tmp_path: Path
+) -> None:
+    import json
+
+    from cgs.data.onpolicy import main, merge_onpolicy
+
+    ranked = label_sampler_grasps(
+        tiny_store,
+        tmp_path / "ranked",
+        ("vcgs", "graspnet"),
+        examples_per_object=1,
+        grasps_per_example=2,
+        workers=1,
+        progress=False,
+        ranked=10,
+    )
+    main(["merge", str(tmp_path / "both"), str(onpolicy.parent), str(ranked.parent)])
+    both = load_onpolicy(tmp_path / "both")
+    a, b = load_onpolicy(onpolicy), load_onpolicy(ranked)
+    assert both.samplers == ["vcgs", "vcgs+ranked", "graspnet+ranked"]
+    assert len(both) == len(a) + len(b)
+    np.testing.assert_array_equal(both.arrays["sampler"][len(a) :], b.arrays["sampler"] + 1)
+    np.testing.assert_array_equal(both.arrays["pose"][: len(a)], a.arrays["pose"])
+    parts = json.loads((tmp_path / "both" / "meta.json").read_text())["parts"]
+    assert [bool(p.get("ranked")) for p in parts] == [False, True]
+    with pytest.raises(ValueError, match="at least two"):
+        merge_onpolicy(tmp_path / "one", [onpolicy.parent])
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "meta.json").write_text(json.dumps({"store_hash": "elsewhere"}))
+    np.savez(other / ONPOLICY_FILE, **dict(np.load(onpolicy)))
+    with pytest.raises(ValueError, match="one store"):
+        merge_onpolicy(tmp_path / "x", [onpolicy.parent, other])

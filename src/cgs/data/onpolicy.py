@@ -9,6 +9,10 @@ store so that the evaluator trains on candidates and sampler grasps together
 
 ``python -m cgs.data.onpolicy STORE OUT [--samplers vcgs graspnet] [--examples 4] [--grasps 32]``
 
+With ``--ranked BUDGET`` the grasps are not the raw ones but the best-ranked of each shipped
+sampler as a user runs it at that budget (evaluator, snap, refinement, re-ranker, the camera and
+the table known): where the ranking itself is wrong.
+
 Layout of ``OUT``: ``shards/object_<row>.npz`` per finished object (an interrupted run resumes
 from them) and ``onpolicy.npz`` once every object is done, with per grasp:
 
@@ -45,6 +49,7 @@ __all__ = [
     "OnPolicyGrasps",
     "label_sampler_grasps",
     "load_onpolicy",
+    "merge_onpolicy",
     "object_rows",
     "prefetch_hulls",
 ]
@@ -113,6 +118,52 @@ def load_onpolicy(path: str | Path) -> OnPolicyGrasps:
         arrays = {k: np.asarray(z[k]) for k in KEYS}
         samplers = [str(s) for s in z["samplers"]]
     return OnPolicyGrasps(arrays, samplers)
+
+
+def merge_onpolicy(out: str | Path, parts: list[str | Path]) -> Path:
+    """One ``onpolicy.npz`` in ``out`` from the labelled grasps of several folders of the same
+    store (say raw grasps and ranked ones), for ``data.onpolicy_path``.
+
+    Sampler indices are renumbered over the parts; a part labelled with ``ranked`` names its
+    samplers ``<name>+ranked``. ``out/meta.json`` lists the parts' meta.
+
+    Raises:
+        ValueError: fewer than two parts, or parts of different stores.
+    """
+    if len(parts) < 2:
+        raise ValueError(f"parts: expected at least two on-policy folders, got {parts!r}")
+    metas, loaded = [], []
+    for part in parts:
+        folder = Path(part).expanduser()
+        meta_file = folder / "meta.json"
+        metas.append(json.loads(meta_file.read_text()) if meta_file.is_file() else {})
+        loaded.append(load_onpolicy(folder))
+    hashes = {m.get("store_hash") for m in metas}
+    if len(hashes) > 1:
+        raise ValueError(
+            f"parts: expected on-policy grasps of one store, got store hashes {sorted(map(str, hashes))}"
+        )
+    names: list[str] = []
+    cols: dict[str, list[np.ndarray]] = {k: [] for k in KEYS}
+    for meta, grasps in zip(metas, loaded, strict=True):
+        suffix = "+ranked" if meta.get("ranked") else ""
+        for k in KEYS:
+            col = grasps.arrays[k]
+            cols[k].append((col + len(names)).astype(np.int8) if k == "sampler" else col)
+        names += [f"{n}{suffix}" for n in grasps.samplers]
+    merged = {k: np.concatenate(v) for k, v in cols.items()}
+    merged["samplers"] = np.asarray(names)
+    out = Path(out).expanduser()
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / (ONPOLICY_FILE + ".tmp.npz")
+    np.savez(tmp, **merged)  # type: ignore[arg-type]
+    os.replace(tmp, out / ONPOLICY_FILE)
+    meta_out = {
+        "store_hash": metas[0].get("store_hash"),
+        "parts": [{"path": str(p), **m} for p, m in zip(parts, metas, strict=True)],
+    }
+    (out / "meta.json").write_text(json.dumps(meta_out, indent=2))
+    return out / ONPOLICY_FILE
 
 
 def object_rows(n_objects: int, objects: int | None = None) -> np.ndarray:
@@ -221,6 +272,7 @@ def label_sampler_grasps(
     snap: bool = False,
     objects: int | None = None,
     splits: tuple[str, ...] | None = None,
+    ranked: int | tuple[int, ...] | None = None,
 ) -> Path:
     """Sample each shipped (or given) sampler on the store's views and shake-test its grasps.
 
@@ -248,6 +300,14 @@ def label_sampler_grasps(
             say ``("val", "test")`` to measure an evaluator on the distribution it ranks
             without labelling its training objects. An object's grasps depend only on
             ``seed`` and its row, so the shards are those a full run makes.
+        ranked: instead of raw grasps, run each shipped sampler as a user gets it (the
+            evaluator, the collision-aware ranking, the snap, refinement and the re-ranker,
+            with the view's camera and, on tabletop views, its table) at this budget (or
+            these budgets, one per target area in turn), and
+            label the ``grasps_per_example`` best-ranked of its grasps on the target area:
+            the grasps the benchmark and ``cgs.sample`` execute and the ones ranked just
+            after them. Their failures are the ranking's own mistakes (hard negatives for the
+            evaluator). Needs shipped sampler names.
 
     Returns:
         The path of ``onpolicy.npz``.
@@ -270,7 +330,19 @@ def label_sampler_grasps(
     ):
         if isinstance(v, bool) or int(v) != v or v < 1:
             raise ValueError(f"{name}: expected an integer >= 1, got {v!r}")
-    from cgs.sampling.api import pretrained_path
+    budgets: tuple[int, ...] | None = None
+    if ranked is not None:
+        budgets = (ranked,) if isinstance(ranked, int) else tuple(ranked)
+        if not budgets or any(isinstance(b, bool) or int(b) != b or b < 1 for b in budgets):
+            raise ValueError(
+                f"ranked: expected an integer budget >= 1, a tuple of them or None, got {ranked!r}"
+            )
+        budgets = tuple(int(b) for b in budgets)
+    if ranked is not None and any(str(s).endswith(".ckpt") for s in samplers):
+        raise ValueError(
+            f"samplers: ranked= runs the shipped pipeline and needs shipped names, got {samplers}"
+        )
+    from cgs.sampling.api import RERANKER_FILE, pretrained_file, pretrained_path
 
     store = CongStore(store_path)
     files = [Path(s) if str(s).endswith(".ckpt") else pretrained_path(str(s)) for s in samplers]
@@ -290,6 +362,13 @@ def label_sampler_grasps(
     }
     if snap:  # only then: folders labelled before the option resume as they are
         meta["snap"] = True
+    if ranked is not None:  # likewise; the grasps then depend on the evaluator and re-ranker
+        assert budgets is not None
+        meta["ranked"] = list(budgets)
+        meta["evaluator_sha256"] = [
+            hashlib.sha256(f.read_bytes()).hexdigest()[:16]
+            for f in (pretrained_path("evaluator"), pretrained_file(RERANKER_FILE))
+        ]
     rows = object_rows(store.counts["objects"], objects)
     if len(rows) < store.counts["objects"]:  # likewise
         meta["objects"] = len(rows)
@@ -314,7 +393,9 @@ def label_sampler_grasps(
     # and GraspSampler.sample returns its grasps in sampling order either way.
     on = bool(snap)
     for s in samplers:
-        if str(s).endswith(".ckpt"):
+        if ranked is not None:
+            built.append(GraspSampler.from_pretrained(str(s)))
+        elif str(s).endswith(".ckpt"):
             built.append(GraspSampler.from_checkpoint(s, collision_check=on, snap=on))
         else:
             built.append(
@@ -331,16 +412,27 @@ def label_sampler_grasps(
             continue
         rng = np.random.default_rng([seed, obj])
         cols: dict[str, list[np.ndarray]] = {k: [] for k in KEYS}
-        for e in _pick_examples(store, obj, examples_per_object, rng):
+        for i, e in enumerate(_pick_examples(store, obj, examples_per_object, rng)):
             ex = store[int(e)]
             T_obj_cam = np.linalg.inv(ex["T_cam_obj"].astype(np.float64))
             for k, sampler in enumerate(built):
-                g = sampler.sample(
-                    ex["points"],
-                    ex["target_mask"],
-                    n=grasps_per_example,
-                    seed=int(rng.integers(2**31)),
-                )
+                if budgets is None:
+                    g = sampler.sample(
+                        ex["points"],
+                        ex["target_mask"],
+                        n=grasps_per_example,
+                        seed=int(rng.integers(2**31)),
+                    )
+                else:  # store clouds are in the camera frame, as a depth image's
+                    g = sampler.sample(
+                        ex["points"],
+                        ex["target_mask"],
+                        n=budgets[i % len(budgets)],
+                        seed=int(rng.integers(2**31)),
+                        plane=store.view_plane(int(ex["view_id"])),
+                        viewpoint=np.zeros(3),
+                    )
+                    g = g.kept().top(grasps_per_example)
                 cols["pose"].append((T_obj_cam @ g.poses).astype(np.float32))
                 cols["object"].append(np.full(len(g), obj, np.int64))
                 cols["example"].append(np.full(len(g), int(e), np.int64))
@@ -388,8 +480,23 @@ def label_sampler_grasps(
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Command line: ``python -m cgs.data.onpolicy STORE OUT [options]``."""
+    """Command line: ``python -m cgs.data.onpolicy STORE OUT [options]``, or
+    ``python -m cgs.data.onpolicy merge OUT PART PART [...]`` (:func:`merge_onpolicy`)."""
+    import sys
+
     from cgs.data.store import SPLIT_CODES
+
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "merge":
+        m = argparse.ArgumentParser(
+            prog="python -m cgs.data.onpolicy merge",
+            description="one onpolicy.npz from several on-policy folders of one store",
+        )
+        m.add_argument("out", help="output folder")
+        m.add_argument("parts", nargs="+", help="on-policy folders")
+        b = m.parse_args(argv[1:])
+        print(merge_onpolicy(b.out, b.parts))
+        return
 
     p = argparse.ArgumentParser(
         prog="python -m cgs.data.onpolicy", description=__doc__.split("\n\n")[0]
@@ -415,6 +522,15 @@ def main(argv: list[str] | None = None) -> None:
         default=None,
         help="label only the objects of these splits (default: all)",
     )
+    p.add_argument(
+        "--ranked",
+        type=int,
+        nargs="+",
+        default=None,
+        metavar="BUDGET",
+        help="label the best-ranked --grasps of the shipped pipeline at this budget (several: "
+        "one per target area in turn) instead of raw grasps (the ranking's hard negatives)",
+    )
     a = p.parse_args(argv)
     path = label_sampler_grasps(
         a.store,
@@ -428,6 +544,7 @@ def main(argv: list[str] | None = None) -> None:
         snap=a.snap,
         objects=a.objects,
         splits=tuple(a.splits) if a.splits else None,
+        ranked=tuple(a.ranked) if a.ranked else None,
     )
     print(path)
 
