@@ -164,9 +164,14 @@ def onpolicy_metrics(store, ev, path: str) -> dict:
         pts = torch.from_numpy((ex["points"] - centre).astype(np.float32))
         p = ev.score(pts, torch.from_numpy(g)).double().clamp(1e-7, 1 - 1e-7)
         logits[idx] = torch.logit(p).numpy()
+    ranked = np.asarray([n.endswith("+ranked") for n in grasps.samplers])
+    groups: list[tuple[str, np.ndarray]] = [("all", keep)]
+    if ranked.any() and not ranked.all():  # a merged folder: raw and ranked grasps pooled apart
+        is_ranked = ranked[a["sampler"]]
+        groups += [("raw", keep & ~is_ranked), ("ranked", keep & is_ranked)]
+    groups += [(name, keep & (a["sampler"] == k)) for k, name in enumerate(grasps.samplers)]
     out = {}
-    for k, name in [(None, "all"), *enumerate(grasps.samplers)]:
-        sel = keep if k is None else keep & (a["sampler"] == k)
+    for name, sel in groups:
         lab = torch.from_numpy(a["success"][sel].astype(np.float32))
         m = binary_metrics(torch.from_numpy(logits[sel]), lab)
         out[name] = m | {"grasps_scored": int(sel.sum()), "positive_share": float(lab.mean())}
