@@ -187,7 +187,20 @@ def main(argv: list[str] | None = None) -> None:
         default=None,
         help="score the pool's grasps with this evaluator checkpoint first (default: the pool's scores)",
     )
+    ap.add_argument(
+        "--extra",
+        type=Path,
+        nargs="*",
+        default=[],
+        help="pools fitted on in every fold but never measured (onpolicy_pool.py: grasps of "
+        "training objects, not of the tuning set); needs --evaluator",
+    )
     args = ap.parse_args(argv)
+    for f in (args.out, args.json, args.card):
+        if f is not None:
+            f.parent.mkdir(parents=True, exist_ok=True)
+    if args.extra and args.evaluator is None:
+        raise SystemExit("--extra: its pools carry no scores; give --evaluator CKPT")
     metas = [json.loads((p / "pool.json").read_text()) for p in args.pool]
     names = metas[0]["samplers"]
     if any(m["samplers"] != names or m["set"] != metas[0]["set"] for m in metas):
@@ -196,10 +209,14 @@ def main(argv: list[str] | None = None) -> None:
             + str([(m["set"], m["samplers"]) for m in metas])
         )
     items = [it for p in args.pool for it in load(p)]
+    extra = [it | {"object": -1 - it["object"]} for p in args.extra for it in load(p)]
+    for p in args.extra:
+        if json.loads((p / "pool.json").read_text())["samplers"] != names:
+            raise SystemExit(f"--extra {p}: expected the samplers {names}")
     if args.evaluator is not None:
-        rescore(items, args.evaluator)
+        rescore(items + extra, args.evaluator)
     w = SHIPPED_OCCLUSION["weight"]
-    for it in items:
+    for it in items + extra:
         it["X"] = grasp_features(
             it["pose"], it["score"], it["points"], it["cloud"] | it["plane"], np.zeros(3)
         )
@@ -218,6 +235,7 @@ def main(argv: list[str] | None = None) -> None:
     report: dict = {
         "pool": [str(p) for p in args.pool],
         "argv": sys.argv[1:],
+        "extra": [str(p) for p in args.extra],
         "rows": [],
         "auroc": [],
     }
@@ -226,7 +244,7 @@ def main(argv: list[str] | None = None) -> None:
         new: dict[int, np.ndarray] = {}
         held_out_logits: dict[int, np.ndarray] = {}
         for fold in folds:
-            train = [it for it in items if it["object"] not in fold]
+            train = [it for it in items if it["object"] not in fold] + extra
             model = fit_reranker(
                 np.concatenate([it["X"] for it in train]),
                 np.concatenate([it["y"] for it in train]),
@@ -291,8 +309,8 @@ def main(argv: list[str] | None = None) -> None:
                 f"  {name}: AUROC over its {len(y)} grasps, held-out objects: evaluator {ev:.3f}, re-ranker {re:.3f}"
             )
         fitted[kind] = fit_reranker(
-            np.concatenate([it["X"] for it in items]),
-            np.concatenate([it["y"] for it in items]),
+            np.concatenate([it["X"] for it in items + extra]),
+            np.concatenate([it["y"] for it in items + extra]),
             cols,
             args.l2,
         )
@@ -314,6 +332,7 @@ def main(argv: list[str] | None = None) -> None:
             fitted["no_camera"],  # type: ignore[arg-type]
             {
                 "pool": [str(p) for p in args.pool],
+                **({"extra": [str(p) for p in args.extra]} if args.extra else {}),
                 "pool_samplers": names,
                 "grasps": int(sum(len(it["y"]) for it in items)),
                 "objects": len(objects),
