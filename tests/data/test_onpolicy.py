@@ -271,7 +271,7 @@ def test_ranked_grasps_are_the_shipped_pipelines_best_on_the_area(
         ranked=(20, 30),
     )
     meta = json.loads((out.parent / "meta.json").read_text())
-    assert meta["ranked"] == [20, 30] and len(meta["evaluator_sha256"]) == 2
+    assert meta["ranked"] == [20, 30] and set(meta["ranking_sha256"]) == {"evaluator", "reranker"}
     got = load_onpolicy(out).arrays
     store = CongStore(tiny_store)
     # The first area of object 0 at budget 20: the shipped sampler's 3 best kept grasps, in
@@ -292,7 +292,7 @@ def test_ranked_grasps_are_the_shipped_pipelines_best_on_the_area(
     )
     want = np.linalg.inv(ex["T_cam_obj"].astype(np.float64)) @ g.kept().top(3).poses
     np.testing.assert_allclose(got["pose"][: len(want)], want, atol=2e-4)
-    for bad in (0, (), (10, -1), True):
+    for bad in (0, (), (10, -1), True, "100", 2.5):
         with pytest.raises(ValueError, match="ranked"):
             label_sampler_grasps(tiny_store, tmp_path / "bad", ("vcgs",), ranked=bad)
     with pytest.raises(ValueError, match="shipped names"):

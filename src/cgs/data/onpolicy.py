@@ -35,6 +35,7 @@ import hashlib
 import itertools
 import json
 import logging
+import numbers
 import os
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
@@ -332,12 +333,14 @@ def label_sampler_grasps(
             raise ValueError(f"{name}: expected an integer >= 1, got {v!r}")
     budgets: tuple[int, ...] | None = None
     if ranked is not None:
-        budgets = (ranked,) if isinstance(ranked, int) else tuple(ranked)
-        if not budgets or any(isinstance(b, bool) or int(b) != b or b < 1 for b in budgets):
+        given: tuple[Any, ...] = tuple(ranked) if isinstance(ranked, (tuple, list)) else (ranked,)
+        if not given or any(
+            isinstance(b, bool) or not isinstance(b, numbers.Integral) or b < 1 for b in given
+        ):
             raise ValueError(
                 f"ranked: expected an integer budget >= 1, a tuple of them or None, got {ranked!r}"
             )
-        budgets = tuple(int(b) for b in budgets)
+        budgets = tuple(int(b) for b in given)
     if ranked is not None and any(str(s).endswith(".ckpt") for s in samplers):
         raise ValueError(
             f"samplers: ranked= runs the shipped pipeline and needs shipped names, got {samplers}"
@@ -365,10 +368,13 @@ def label_sampler_grasps(
     if ranked is not None:  # likewise; the grasps then depend on the evaluator and re-ranker
         assert budgets is not None
         meta["ranked"] = list(budgets)
-        meta["evaluator_sha256"] = [
-            hashlib.sha256(f.read_bytes()).hexdigest()[:16]
-            for f in (pretrained_path("evaluator"), pretrained_file(RERANKER_FILE))
-        ]
+        meta["ranking_sha256"] = {
+            name: hashlib.sha256(f.read_bytes()).hexdigest()[:16]
+            for name, f in (
+                ("evaluator", pretrained_path("evaluator")),
+                ("reranker", pretrained_file(RERANKER_FILE)),
+            )
+        }
     rows = object_rows(store.counts["objects"], objects)
     if len(rows) < store.counts["objects"]:  # likewise
         meta["objects"] = len(rows)
