@@ -156,15 +156,22 @@ def merge_onpolicy(out: str | Path, parts: list[str | Path]) -> Path:
     merged["samplers"] = np.asarray(names)
     out = Path(out).expanduser()
     out.mkdir(parents=True, exist_ok=True)
-    tmp = out / (ONPOLICY_FILE + ".tmp.npz")
-    np.savez(tmp, **merged)  # type: ignore[arg-type]
-    os.replace(tmp, out / ONPOLICY_FILE)
+    final = _write_onpolicy(out, merged)
     meta_out = {
         "store_hash": metas[0].get("store_hash"),
         "parts": [{"path": str(p), **m} for p, m in zip(parts, metas, strict=True)],
     }
     (out / "meta.json").write_text(json.dumps(meta_out, indent=2))
-    return out / ONPOLICY_FILE
+    return final
+
+
+def _write_onpolicy(out: Path, arrays: dict[str, np.ndarray]) -> Path:
+    """Write ``out/onpolicy.npz`` atomically (a killed write leaves no half file); its path."""
+    final = out / ONPOLICY_FILE
+    tmp = out / (ONPOLICY_FILE + ".tmp.npz")
+    np.savez(tmp, **arrays)  # type: ignore[arg-type]
+    os.replace(tmp, final)
+    return final
 
 
 def object_rows(n_objects: int, objects: int | None = None) -> np.ndarray:
@@ -422,22 +429,21 @@ def label_sampler_grasps(
             ex = store[int(e)]
             T_obj_cam = np.linalg.inv(ex["T_cam_obj"].astype(np.float64))
             for k, sampler in enumerate(built):
-                if budgets is None:
-                    g = sampler.sample(
-                        ex["points"],
-                        ex["target_mask"],
-                        n=grasps_per_example,
-                        seed=int(rng.integers(2**31)),
-                    )
-                else:  # store clouds are in the camera frame, as a depth image's
-                    g = sampler.sample(
-                        ex["points"],
-                        ex["target_mask"],
-                        n=budgets[i % len(budgets)],
-                        seed=int(rng.integers(2**31)),
-                        plane=store.view_plane(int(ex["view_id"])),
-                        viewpoint=np.zeros(3),
-                    )
+                # Ranked: the view's table and camera (store clouds are in the camera frame,
+                # as a depth image's), then the best kept grasps of the budget.
+                scene: dict[str, Any] = (
+                    {}
+                    if budgets is None
+                    else {"plane": store.view_plane(int(ex["view_id"])), "viewpoint": np.zeros(3)}
+                )
+                g = sampler.sample(
+                    ex["points"],
+                    ex["target_mask"],
+                    n=grasps_per_example if budgets is None else budgets[i % len(budgets)],
+                    seed=int(rng.integers(2**31)),
+                    **scene,
+                )
+                if budgets is not None:
                     g = g.kept().top(grasps_per_example)
                 cols["pose"].append((T_obj_cam @ g.poses).astype(np.float32))
                 cols["object"].append(np.full(len(g), obj, np.int64))
@@ -471,10 +477,7 @@ def label_sampler_grasps(
     parts = [dict(np.load(shards / f"object_{o:05d}.npz")) for o in rows.tolist()]
     merged = {k: np.concatenate([p[k] for p in parts]) for k in KEYS}
     merged["samplers"] = np.asarray([str(s) for s in samplers])
-    final = out / ONPOLICY_FILE
-    tmp = out / (ONPOLICY_FILE + ".tmp.npz")
-    np.savez(tmp, **merged)  # type: ignore[arg-type]
-    os.replace(tmp, final)
+    final = _write_onpolicy(out, merged)
     log.info(
         "%d sampler grasps of %d objects, %.1f %% held -> %s",
         len(merged["object"]),
