@@ -53,6 +53,7 @@ render:
   table_size: 0.6             # square table patch rendered under the object, metres
   table_removal: 0.01         # points less than this above the table (or below it) are removed, metres
   stable_poses: canonical     # resting poses independent of float noise (trimesh: as stores before 2026-12-25)
+  flat_on_table: free_views   # an object no tabletop view keeps (flat in every pose) keeps its free views (skip: as stores before 2026-12-25)
 
 cong:
   num_queries: 50             # paper: K = 50

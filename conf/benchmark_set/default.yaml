@@ -22,6 +22,6 @@ objects:
     pebble, metaballs, table, stool, chair, shelf, boolean_union, boolean_difference,
     wine_glass, pillow, frame, bucket, ladle, pebble, stool, bucket, ladle, table, chair]
 grasps: {num_candidates: 400, hard_negatives: 0}
-render: {views: 3, tabletop_views: 3, stable_poses: canonical}
+render: {views: 3, tabletop_views: 3, stable_poses: canonical, flat_on_table: skip}  # v2 skips flat objects: keeps its hash
 cong: {num_queries: 5}
 split: {val_fraction: 0.0, test_fraction: 0.99}

@@ -16,6 +16,6 @@ objects:
     hammer, spatula, screwdriver, wrench, brush, blob, metaballs, table, chair, shelf,
     boolean_union, boolean_difference]
 grasps: {num_candidates: 200, hard_negatives: 0}
-render: {views: 2, tabletop_views: 2, stable_poses: trimesh}  # made before canonical poses: keeps its views and hash
+render: {views: 2, tabletop_views: 2, stable_poses: trimesh, flat_on_table: skip}  # made before canonical poses and flat objects kept: keeps its views and hash
 cong: {num_queries: 4}
 split: {val_fraction: 0.0, test_fraction: 0.99}

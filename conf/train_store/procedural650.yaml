@@ -25,5 +25,5 @@ grasps: {num_candidates: 400, hard_negatives: 50}
 # The shake-test labels of this recipe's objects, shipped (cgs/data/labels/, cgs.data.labelcache):
 # objects found there are not simulated again; the others are. Not part of the store's hash.
 label: {cache: procedural-seed100-v1.npz}
-render: {views: 10, tabletop_views: 6, stable_poses: trimesh}  # made before canonical poses: keeps its views and hash
+render: {views: 10, tabletop_views: 6, stable_poses: trimesh, flat_on_table: skip}  # made before canonical poses and flat objects kept: keeps its views and hash
 split: {val_fraction: 0.1, test_fraction: 0.05}

@@ -50,6 +50,7 @@ def test_stores_made_before_canonical_poses_keep_their_hash() -> None:
 
     train = store_config(OmegaConf.load(CONF / "train_store" / "procedural650.yaml"))
     assert train.render.stable_poses == "trimesh"
+    assert train.render.flat_on_table == "skip"
     assert config_hash(train) == "1f298fed5211fc42"  # the cached procedural650-v1's
     canonical = dataclasses.replace(
         train, render=dataclasses.replace(train.render, stable_poses="canonical")
@@ -68,6 +69,7 @@ def test_stores_made_before_canonical_poses_keep_their_hash() -> None:
         ({"table_size": 0.0}, "render.table_size"),
         ({"table_removal": 0.0}, "render.table_removal"),
         ({"stable_poses": "pybullet"}, "render.stable_poses"),
+        ({"flat_on_table": "drop"}, "render.flat_on_table"),
     ],
 )
 def test_bad_tabletop_settings_name_the_field(kw: dict, field: str) -> None:
@@ -241,12 +243,32 @@ def test_verify_checks_the_plane_array(table_store: Path, tmp_path: Path) -> Non
     assert not rep.ok and {p.array for p in rep.problems} == {"views/plane"}
 
 
-def test_an_object_flat_on_the_table_is_skipped_not_a_crash(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    """A plate thinner than render.table_removal leaves no point on any tabletop view: the
-    renderer says so (TabletopViewError) and the pipeline skips that object with the reason."""
+@pytest.fixture()
+def flat_cylinder(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The tiny store's cylinder leaves no point on any tabletop view (as a flat plate does)."""
     from cgs.data import pipeline
+    from cgs.data.tabletop import TabletopViewError
+
+    real = pipeline.render_tabletop_views
+
+    def render(mesh, cfg, rng, name):
+        if name.startswith("cylinder"):
+            raise TabletopViewError(f"render: no point of {name} is left on a tabletop view")
+        return real(mesh, cfg, rng, name)
+
+    monkeypatch.setattr(pipeline, "render_tabletop_views", render)
+
+
+def _flat_store(out: Path, flat_on_table: str) -> CongStore:
+    gen = tiny_config(out, label="geometric", views=FREE)
+    render = dataclasses.replace(gen.render, tabletop_views=1, flat_on_table=flat_on_table)
+    generate(dataclasses.replace(gen, render=render))
+    return CongStore(out)
+
+
+def test_a_plate_flat_on_the_table_leaves_no_tabletop_point() -> None:
+    """A plate thinner than render.table_removal leaves no point on any tabletop view: the
+    renderer says so (TabletopViewError) with the threshold."""
     from cgs.data.tabletop import TabletopViewError, render_tabletop_views
 
     plate = trimesh.creation.box([0.12, 0.09, 0.004])
@@ -254,19 +276,40 @@ def test_an_object_flat_on_the_table_is_skipped_not_a_crash(
     with pytest.raises(TabletopViewError, match=r"no point of plate .*table_removal = 0.01 m"):
         render_tabletop_views(plate, cfg, np.random.default_rng(0), "plate")
 
-    real = pipeline.render_tabletop_views
 
-    def flat_cylinder(mesh, cfg, rng, name):  # the tiny store's cylinder lies flat
-        if name.startswith("cylinder"):
-            raise TabletopViewError(f"render: no point of {name} is left on a tabletop view")
-        return real(mesh, cfg, rng, name)
+def test_an_object_flat_on_the_table_keeps_its_free_views(
+    tmp_path: Path, flat_cylinder: None, caplog: pytest.LogCaptureFixture
+) -> None:
+    """The default: the flat object is stored with its free views alone (no plane), logged and
+    named in the summary; the other objects keep their tabletop views."""
+    with caplog.at_level(logging.WARNING, logger="cgs.data.pipeline"):
+        s = _flat_store(tmp_path / "t.zarr", "free_views")
+    assert s.counts["objects"] == 3
+    (flat,) = [o for o, n in enumerate(s.object_names) if n.startswith("cylinder")]
+    views = range(int(s.view_offsets[flat]), int(s.view_offsets[flat + 1]))
+    assert len(views) == FREE and all(s.view_plane(v) is None for v in views)
+    assert s.attrs["summary"]["objects_without_tabletop_views"] == [s.object_names[flat]]
+    assert s.attrs["summary"]["tabletop_views"] == 2  # the box's and the mug's
+    assert "keeps its 1 free views alone" in caplog.text
+    assert verify_store(tmp_path / "t.zarr", progress=False).ok
 
-    monkeypatch.setattr(pipeline, "render_tabletop_views", flat_cylinder)
-    out = tmp_path / "t.zarr"
-    gen = tiny_config(out, label="geometric", views=FREE)
-    generate(dataclasses.replace(gen, render=dataclasses.replace(gen.render, tabletop_views=1)))
-    s = CongStore(out)
+
+def test_stores_that_skipped_flat_objects_still_can(tmp_path: Path, flat_cylinder: None) -> None:
+    """``render.flat_on_table=skip``: the flat object is skipped with the renderer's reason, as
+    stores made before 2026-12-25 did (their configs pin it and keep their hash)."""
+    s = _flat_store(tmp_path / "t.zarr", "skip")
     assert s.counts["objects"] == 2 and not any(n.startswith("cylinder") for n in s.object_names)
+    (skip,) = s.attrs["summary"]["skipped"]
+    assert "no point of cylinder" in skip["reason"]
+    base = tiny_config("x", label="geometric")
+    table = dataclasses.replace(base.render, tabletop_views=1)
+    hashes = {
+        f: config_hash(
+            dataclasses.replace(base, render=dataclasses.replace(table, flat_on_table=f))
+        )
+        for f in ("skip", "free_views")
+    }
+    assert hashes["skip"] != hashes["free_views"]  # the shipped stores' pins: 1f298fed above
 
 
 def _jitter(mesh: trimesh.Trimesh, rng: np.random.Generator) -> trimesh.Trimesh:

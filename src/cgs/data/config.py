@@ -15,6 +15,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 __all__ = [
+    "FLAT_ON_TABLE",
     "MODES",
     "SPLITS",
     "STABLE_POSE_METHODS",
@@ -178,6 +179,10 @@ STABLE_POSE_METHODS = ("canonical", "trimesh")
 """``render.stable_poses``: how :func:`cgs.data.tabletop.stable_poses` orders and turns the
 tabletop views' resting poses."""
 
+FLAT_ON_TABLE = ("free_views", "skip")
+"""``render.flat_on_table``: what becomes of an object that leaves no point on any tabletop view
+once the table is removed (flatter than ``render.table_removal`` in every stable pose)."""
+
 TABLETOP_FIELDS = (
     "tabletop_views",
     "tabletop_distance",
@@ -185,6 +190,7 @@ TABLETOP_FIELDS = (
     "table_size",
     "table_removal",
     "stable_poses",
+    "flat_on_table",
 )
 """The :class:`RenderConfig` fields of tabletop views: left out of the config hash when
 ``tabletop_views`` is 0, so stores made before they existed keep their hash."""
@@ -351,6 +357,12 @@ class RenderConfig:
             of floating-point noise, so a rebuilt store has the same views) or ``trimesh``
             (trimesh's own order and turn, as stores made before 2026-12-25; left out of the
             config hash, so those stores keep theirs).
+        flat_on_table: an object that leaves no point on any tabletop view once the table is
+            removed (a sheet, a plate or a wrench lying flat in every stable pose): ``free_views``
+            (the default) stores it with its free views alone, logged and counted in the
+            summary (``objects_without_tabletop_views``), so its shape and labels still teach;
+            ``skip`` drops it, as stores made before 2026-12-25 did (left out of the config hash,
+            so those stores keep theirs).
     """
 
     views: int = 100
@@ -367,11 +379,15 @@ class RenderConfig:
     table_size: float = 0.6
     table_removal: float = 0.01
     stable_poses: str = "canonical"
+    flat_on_table: str = "free_views"
 
     def __post_init__(self) -> None:
         if self.stable_poses not in STABLE_POSE_METHODS:
             names = " or ".join(repr(m) for m in STABLE_POSE_METHODS)
             raise ValueError(f"render.stable_poses: expected {names}, got {self.stable_poses!r}")
+        if self.flat_on_table not in FLAT_ON_TABLE:
+            names = " or ".join(repr(m) for m in FLAT_ON_TABLE)
+            raise ValueError(f"render.flat_on_table: expected {names}, got {self.flat_on_table!r}")
         _non_negative("render", tabletop_views=self.tabletop_views)
         _positive("render", table_size=self.table_size)
         _positive("render", table_removal=self.table_removal)

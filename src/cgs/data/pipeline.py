@@ -95,6 +95,8 @@ def config_hash(cfg: GenerateConfig) -> str:
             d["render"].pop(k, None)
     if d["render"].get("stable_poses") == "trimesh":  # stores made before 2026-12-25 keep theirs
         d["render"].pop("stable_poses")
+    if d["render"].get("flat_on_table") == "skip":  # ditto: flat objects were skipped
+        d["render"].pop("flat_on_table")
     if cfg.label.method == "sim" and d["objects"].get("kind") in ("mesh_dir", "procedural"):
         from cgs.sim.objects import MESH_DECOMPOSITION
 
@@ -255,15 +257,20 @@ def process_object(
     t = time.perf_counter()
     points, T, hits = render_views(asset.mesh, cfg.render, rng)
     planes: np.ndarray | None = None
+    without_table = False  # a tabletop store's object that no tabletop view keeps
     if cfg.render.tabletop_views:
+        planes = np.full((cfg.render.views, 4), np.nan, np.float32)
         try:
             tp, tT, th, tplane = render_tabletop_views(asset.mesh, cfg.render, rng, asset.name)
-        except TabletopViewError as e:  # flat on the table in every pose: a skip, not a crash
-            raise _labelled_skip(name, str(e), grasps) from None
-        points, T = np.concatenate([points, tp]), np.concatenate([T, tT])
-        hits = np.concatenate([hits, th])
-        planes = np.concatenate([np.full((cfg.render.views, 4), np.nan), tplane])
-        planes = planes.astype(np.float32)
+        except TabletopViewError as e:  # flat on the table in every pose: never a crash
+            if cfg.render.flat_on_table == "skip":
+                raise _labelled_skip(name, str(e), grasps) from None
+            log.warning("%s; %s keeps its %d free views alone", e, name, cfg.render.views)
+            without_table = True
+        else:
+            points, T = np.concatenate([points, tp]), np.concatenate([T, tT])
+            hits = np.concatenate([hits, th])
+            planes = np.concatenate([planes, tplane.astype(np.float32)])
     timings["render"] = time.perf_counter() - t
     t = time.perf_counter()
     diag = asset.bbox_diagonal
@@ -335,6 +342,7 @@ def process_object(
             "tabletop_views": int(np.isfinite(planes).all(axis=1).sum()),
             "tabletop_positives": table_pos,
             "tabletop_positives_removed": table_removed,
+            "without_tabletop_views": without_table,
         }
     rec.validate(cfg.render.num_points)
     return rec
@@ -713,6 +721,10 @@ def _summary(
         {
             "tabletop_views": int(sum(int(s.get("tabletop_views", 0)) for s in stats)),
             "tabletop_positives_removed_share": table_removed / table_pos if table_pos else 0.0,
+            # flat on the table in every pose, stored with their free views alone
+            "objects_without_tabletop_views": sorted(
+                str(s.get("name")) for s in stats if s.get("without_tabletop_views")
+            ),
         }
         if cfg.render.tabletop_views
         else {}
