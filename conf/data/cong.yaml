@@ -24,6 +24,9 @@ onpolicy_path: null
 # M > 0: each example also carries M points of its object's whole surface (the union of the
 # object's stored views, in the example's frame), for the CVAE's model.collision_weight.
 object_points: 0
+# A share in (0, 1): training draws that share of its examples from tabletop views (with
+# replacement, weighted by view kind); null serves each example once an epoch (the store's share).
+tabletop_share: null
 in_memory: false
 index_in_memory: false   # true: ~1.5x faster random reads, 20 B/example of RAM
 shuffle: true

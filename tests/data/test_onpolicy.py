@@ -295,8 +295,23 @@ def test_ranked_grasps_are_the_shipped_pipelines_best_on_the_area(
     for bad in (0, (), (10, -1), True, "100", 2.5):
         with pytest.raises(ValueError, match="ranked"):
             label_sampler_grasps(tiny_store, tmp_path / "bad", ("vcgs",), ranked=bad)
-    with pytest.raises(ValueError, match="shipped names"):
-        label_sampler_grasps(tiny_store, tmp_path / "bad", ("x.ckpt",), ranked=10)
+    # A checkpoint samples in place of the shipped weights, the rest as shipped: the shipped
+    # file itself under another name gives the same grasps.
+    from cgs.sampling.api import pretrained_path
+
+    copy = tmp_path / "mine.ckpt"
+    copy.write_bytes(pretrained_path("vcgs").read_bytes())
+    again = label_sampler_grasps(
+        tiny_store,
+        tmp_path / "ranked_ckpt",
+        (str(copy),),
+        examples_per_object=2,
+        grasps_per_example=3,
+        workers=1,
+        progress=False,
+        ranked=(20, 30),
+    )
+    np.testing.assert_array_equal(load_onpolicy(again).arrays["pose"], got["pose"])
 
 
 def test_merged_folders_serve_every_part_with_its_sampler_named(

@@ -347,3 +347,58 @@ def test_resting_rotation_turns_the_face_down_by_the_smallest_rotation() -> None
         axis = np.cross(d, [0.0, 0.0, -1.0])
         if np.linalg.norm(axis) > 1e-9:  # the turn is about d x down: that axis stays put
             np.testing.assert_allclose(R @ axis, axis, atol=1e-12)
+
+
+def test_tabletop_share_draws_that_share_of_training_examples(table_store: Path) -> None:
+    """``data.tabletop_share``: the training loader draws the asked share of its examples from
+    tabletop views (with replacement, an epoch still ``len`` examples); val is untouched."""
+    from cgs.data.datamodule import CongDataModule
+
+    ds = CongDataset(str(table_store), "all", "vcgs")
+    table = ds.on_tabletop()
+    views = [ds.store[i]["view_id"] for i in range(len(ds))]
+    assert table.tolist() == [ds.store.view_plane(v) is not None for v in views]
+    assert 0 < table.sum() < len(ds)
+    for share in (0.2, 0.8):
+        dm = CongDataModule(
+            str(table_store), mode="vcgs", num_workers=0, train_split="all", tabletop_share=share
+        )
+        dm.setup("fit")
+        loader = dm.train_dataloader()
+        torch.manual_seed(0)
+        drawn = np.concatenate([list(loader.sampler) for _ in range(40)])
+        assert len(drawn) == 40 * len(ds)
+        assert table[drawn].mean() == pytest.approx(share, abs=0.03)
+        assert dm.val_dataloader().sampler.__class__.__name__ == "SequentialSampler"
+
+
+@pytest.mark.parametrize("share", [0.0, 1.0, -0.5, True, "half"])
+def test_bad_tabletop_share_is_named(share: object) -> None:
+    from cgs.data.config import DataConfig
+
+    with pytest.raises(ValueError, match=r"data\.tabletop_share"):
+        DataConfig(path="x", tabletop_share=share)  # type: ignore[arg-type]
+
+
+def test_tabletop_share_on_a_store_without_tabletop_views_says_so(
+    tmp_path: Path, table_store: Path
+) -> None:
+    """A store without tabletop views alone is refused by name; beside a tabletop store
+    (``data.extra_paths``) the share holds over the union."""
+    from cgs.data.datamodule import CongDataModule
+
+    out = tmp_path / "free.zarr"
+    generate(tiny_config(out, label="geometric", views=FREE))
+    kw = {"mode": "vcgs", "num_workers": 0, "train_split": "all", "tabletop_share": 0.5}
+    dm = CongDataModule(str(out), **kw)
+    dm.setup("fit")
+    with pytest.raises(ValueError, match=r"data\.tabletop_share: 0\.5 .* no tabletop examples"):
+        dm.train_dataloader()
+    dm = CongDataModule(str(out), extra_paths=[str(table_store)], **kw)
+    dm.setup("fit")
+    union = dm.datasets["all"]
+    table = union.on_tabletop()
+    assert len(table) == len(union) and not table[: len(union.parts[0])].any()
+    torch.manual_seed(0)
+    drawn = np.concatenate([list(dm.train_dataloader().sampler) for _ in range(20)])
+    assert table[drawn].mean() == pytest.approx(0.5, abs=0.04)

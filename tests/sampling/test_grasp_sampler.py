@@ -94,6 +94,26 @@ def test_shipped_weights_load_and_sample(name: str) -> None:
     assert pretrained_path(name).stat().st_size < 20e6
 
 
+def test_own_weights_sample_in_the_shipped_pipeline(tmp_path: Path) -> None:
+    """``from_pretrained(name, weights=CKPT)``: the checkpoint samples, everything else is
+    as shipped (the shipped file under another name gives the same grasps); a checkpoint of
+    another kind, or weights for the antipodal sampler, are refused by name."""
+    from cgs.models import CheckpointError
+
+    mine = tmp_path / "mine.ckpt"
+    mine.write_bytes(pretrained_path("vcgs").read_bytes())
+    shipped = cgs.GraspSampler.from_pretrained("vcgs")
+    own = cgs.GraspSampler.from_pretrained("vcgs", weights=mine)
+    assert own.latent_scale == shipped.latent_scale and own.refine == shipped.refine
+    pts, mask = cloud(1024)
+    a, b = shipped.sample(pts, mask, n=20, seed=3), own.sample(pts, mask, n=20, seed=3)
+    np.testing.assert_array_equal(a.poses, b.poses)
+    with pytest.raises(CheckpointError, match=r"mine\.ckpt.*expected a model of kind \['tai'\]"):
+        cgs.GraspSampler.from_pretrained("graspnet_tai", weights=mine)
+    with pytest.raises(ValueError, match="weights: the antipodal sampler"):
+        cgs.GraspSampler.from_pretrained("antipodal", weights=mine)
+
+
 @pytest.mark.parametrize("name", sorted(PRETRAINED))
 def test_shipped_weights_have_their_model_card(name: str) -> None:
     ckpt = Path(cgs.__file__).parent / "pretrained" / PRETRAINED[name]

@@ -647,6 +647,10 @@ class DataConfig:
         object_points: M > 0 serves ``object_points``, M points of each example's whole
             object surface (the union of its stored views) in the example's frame, for the
             CVAE's ``model.collision_weight``; 0 (default) serves none.
+        tabletop_share: the share of training examples drawn from tabletop views (examples
+            drawn with replacement, weighted by view kind, one epoch still ``len`` examples);
+            None (default) serves every example once per epoch, so the share is the store's
+            (about 0.3 in ``procedural650``). Training only: validation and test are unchanged.
     """
 
     _target_: str = "cgs.data.datamodule.CongDataModule"
@@ -669,9 +673,20 @@ class DataConfig:
     extra_paths: list[str] = field(default_factory=list)
     onpolicy_path: str | None = None
     object_points: int = 0
+    tabletop_share: float | None = None
 
     def __post_init__(self) -> None:
         _choice("data", "mode", self.mode, MODES)
+        share = self.tabletop_share
+        if share is not None and (
+            isinstance(share, bool)
+            or not isinstance(share, int | float)
+            or not 0.0 < float(share) < 1.0
+        ):
+            raise ValueError(
+                "data.tabletop_share: expected a share of training examples from tabletop "
+                f"views strictly between 0 and 1, or null, got {share!r}"
+            )
         _non_negative("data", object_points=self.object_points)
         if isinstance(self.extra_paths, str) or any(
             not isinstance(p, str) or not p for p in self.extra_paths

@@ -162,6 +162,10 @@ class CongDataset(Dataset[dict[str, torch.Tensor]]):
             self._cats[obj] = [pos, hard, sim, own]
         return self._cats[obj]
 
+    def on_tabletop(self) -> np.ndarray:
+        """(len(self),) bool: the example is on a tabletop view."""
+        return self.store.example_on_tabletop()
+
     def _pick(self, gen: np.random.Generator, n: int) -> np.ndarray:
         """G indices into ``n`` items: without replacement when there are enough."""
         g = self.grasps_per_example
@@ -267,6 +271,10 @@ class StoreUnion(ConcatDataset[dict[str, torch.Tensor]]):
         """The first store (for its metadata)."""
         return self.parts[0].store
 
+    def on_tabletop(self) -> np.ndarray:
+        """(len(self),) bool over the union: the example is on a tabletop view."""
+        return np.concatenate([ds.on_tabletop() for ds in self.parts])
+
     def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
         if i < 0:
             i += len(self)
@@ -352,10 +360,14 @@ class CongDataModule(L.LightningDataModule):
                 f"(its objects: {len(ds.store.objects)}); choose another split or regenerate with "
                 "other split fractions"
             )
+        sampler = None
+        if train and c.tabletop_share is not None:
+            sampler = _tabletop_sampler(ds, float(c.tabletop_share), c.path)
         return DataLoader(
             ds,
             batch_size=c.batch_size,
-            shuffle=train and c.shuffle,
+            shuffle=train and c.shuffle and sampler is None,
+            sampler=sampler,
             num_workers=c.num_workers,
             pin_memory=c.pin_memory,
             persistent_workers=c.persistent_workers and c.num_workers > 0,
@@ -370,3 +382,22 @@ class CongDataModule(L.LightningDataModule):
 
     def test_dataloader(self) -> DataLoader[dict[str, torch.Tensor]]:
         return self._loader(self.cfg.test_split, False)
+
+
+def _tabletop_sampler(
+    ds: CongDataset | StoreUnion, share: float, path: str
+) -> torch.utils.data.WeightedRandomSampler:
+    """``len(ds)`` examples an epoch, drawn with replacement so ``share`` of them are on
+    tabletop views (torch's generator: ``seed_everything`` makes it reproducible)."""
+    table = ds.on_tabletop()
+    n_table = int(table.sum())
+    if n_table == 0 or n_table == len(table):
+        kind = "no" if n_table == 0 else "only"
+        raise ValueError(
+            f"data.tabletop_share: {share} asks for a mix of tabletop and free views, but the "
+            f"training split of {path} has {kind} tabletop examples ({n_table} of {len(table)})"
+        )
+    weights = np.where(table, share / n_table, (1.0 - share) / (len(table) - n_table))
+    return torch.utils.data.WeightedRandomSampler(
+        torch.as_tensor(weights, dtype=torch.double), num_samples=len(table), replacement=True
+    )

@@ -267,6 +267,14 @@ def _pick_examples(store: Any, obj: int, k: int, rng: np.random.Generator) -> np
     return a + np.asarray(picks, np.int64)
 
 
+def _shipped_name(checkpoint: Path) -> str:
+    """The shipped sampler a CVAE checkpoint stands in for (by its input mode)."""
+    from cgs.models import read_checkpoint
+
+    mode = read_checkpoint(checkpoint, ["vcgs", "graspnet", "tai"])["hyper_parameters"]
+    return "graspnet_tai" if mode["input_mode"] == "tai" else str(mode["input_mode"])
+
+
 def label_sampler_grasps(
     store_path: str | Path,
     out: str | Path,
@@ -289,7 +297,8 @@ def label_sampler_grasps(
             and the ``val`` / ``test`` objects measure it on the distribution it ranks).
         out: output folder (resumes from its shards).
         samplers: shipped names (``cgs.GraspSampler.from_pretrained``) or CVAE checkpoint
-            paths; their raw grasps are used (no evaluator, no collision check, no refinement).
+            paths; their raw grasps are used (no evaluator, no collision check, no refinement)
+            unless ``ranked`` is given.
         examples_per_object: target areas per object, spread over its views.
         grasps_per_example: grasps each sampler draws per target area.
         sim: the shake test's preset (``conf/sim``).
@@ -315,7 +324,9 @@ def label_sampler_grasps(
             label the ``grasps_per_example`` best-ranked of its grasps on the target area:
             the grasps the benchmark and ``cgs.sample`` execute and the ones ranked just
             after them. Their failures are the ranking's own mistakes (hard negatives for the
-            evaluator). Needs shipped sampler names.
+            evaluator). A checkpoint among ``samplers`` samples in place of the shipped
+            weights of its kind, everything else as shipped
+            (``GraspSampler.from_pretrained(name, weights=...)``).
 
     Returns:
         The path of ``onpolicy.npz``.
@@ -348,10 +359,6 @@ def label_sampler_grasps(
                 f"ranked: expected an integer budget >= 1, a tuple of them or None, got {ranked!r}"
             )
         budgets = tuple(int(b) for b in given)
-    if ranked is not None and any(str(s).endswith(".ckpt") for s in samplers):
-        raise ValueError(
-            f"samplers: ranked= runs the shipped pipeline and needs shipped names, got {samplers}"
-        )
     from cgs.sampling.api import RERANKER_FILE, pretrained_file, pretrained_path
 
     store = CongStore(store_path)
@@ -406,8 +413,10 @@ def label_sampler_grasps(
     # and GraspSampler.sample returns its grasps in sampling order either way.
     on = bool(snap)
     for s in samplers:
-        if ranked is not None:
-            built.append(GraspSampler.from_pretrained(str(s)))
+        if ranked is not None:  # a checkpoint samples in place of the shipped weights
+            weights = Path(s) if str(s).endswith(".ckpt") else None
+            name = _shipped_name(weights) if weights is not None else str(s)
+            built.append(GraspSampler.from_pretrained(name, weights=weights))
         elif str(s).endswith(".ckpt"):
             built.append(GraspSampler.from_checkpoint(s, collision_check=on, snap=on))
         else:

@@ -459,7 +459,11 @@ class GraspSampler:
 
     @classmethod
     def from_pretrained(
-        cls, name: str = "vcgs", evaluator: bool = True, **options: Any
+        cls,
+        name: str = "vcgs",
+        evaluator: bool = True,
+        weights: str | Path | None = None,
+        **options: Any,
     ) -> GraspSampler:
         """A shipped sampler: ``"vcgs"``, ``"graspnet"``, ``"graspnet_tai"`` or ``"antipodal"``.
 
@@ -467,6 +471,10 @@ class GraspSampler:
             name: which sampler.
             evaluator: rank the learned samplers' grasps with the shipped evaluator (the
                 antipodal sampler keeps its own geometric score).
+            weights: a checkpoint of the same kind of network (``python -m cgs.train
+                model=vcgs init_weights=...`` on your objects, say) sampling in place of the
+                shipped weights, with everything else as shipped (evaluator, snap, refinement,
+                re-ranker, the prior's temperature); None: the shipped weights.
             options: ``d``, ``collision_check``, ``collision_margin``,
                 ``collision_min_points``, ``refine`` (default :data:`SHIPPED_REFINE` with the
                 evaluator), ``refine_top``, ``occlusion_depth`` and ``occlusion_weight``
@@ -483,8 +491,14 @@ class GraspSampler:
         if name not in SAMPLERS:
             raise ValueError(f"name: expected one of {list(SAMPLERS)}, got {name!r}")
         if name == "antipodal":
+            if weights is not None:
+                raise ValueError("weights: the antipodal sampler has no network weights")
             return cls(AntipodalSampler(), **options)
-        model = load_model(pretrained_path(name), expected=["vcgs", "graspnet", "tai"])
+        kind = "tai" if name == "graspnet_tai" else name
+        model = load_model(
+            pretrained_path(name) if weights is None else weights,
+            expected=[kind],
+        )
         ev = load_model(pretrained_path("evaluator"), expected=["evaluator"]) if evaluator else None
         options.setdefault("refine", SHIPPED_REFINE if ev is not None else 0)
         options.setdefault("refine_rounds", SHIPPED_REFINE_ROUNDS)

@@ -395,6 +395,25 @@ class CongStore:
         plane = self._planes[v]
         return plane if bool(np.isfinite(plane).all()) else None
 
+    def example_on_tabletop(self) -> np.ndarray:
+        """(len(self),) bool: example ``i`` of the split is on a tabletop view (its view has a
+        table plane); all False for a store without tabletop views."""
+        if self._planes is None:
+            return np.zeros(len(self), bool)
+        table = np.isfinite(self._planes).all(axis=1)
+        rows = np.concatenate(
+            [
+                np.arange(a, b)
+                for a, b in zip(self._starts, self._starts + np.diff(self._cum), strict=True)
+            ]
+            or [np.zeros(0, np.int64)]
+        )
+        if "examples/view" in self._index:
+            views = self._index["examples/view"]
+        else:
+            views = np.asarray(self._read("examples/view", 0, self.counts["examples"]))
+        return np.asarray(table[views[rows]], bool)
+
     def view_valid(self, v: int) -> np.ndarray | None:
         """(G,) bool over the grasps of view row ``v``'s object (:meth:`object_grasps` order):
         False where the open gripper reaches below the view's table plane, so the grasp is no
