@@ -399,5 +399,5 @@ def _tabletop_sampler(
         )
     weights = np.where(table, share / n_table, (1.0 - share) / (len(table) - n_table))
     return torch.utils.data.WeightedRandomSampler(
-        torch.as_tensor(weights, dtype=torch.double), num_samples=len(table), replacement=True
+        weights.tolist(), num_samples=len(table), replacement=True
     )

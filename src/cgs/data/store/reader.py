@@ -400,7 +400,7 @@ class CongStore:
         table plane); all False for a store without tabletop views."""
         if self._planes is None:
             return np.zeros(len(self), bool)
-        table = np.isfinite(self._planes).all(axis=1)
+        table: np.ndarray = np.asarray(np.isfinite(self._planes).all(axis=1), bool)
         rows = np.concatenate(
             [
                 np.arange(a, b)
