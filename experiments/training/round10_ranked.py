@@ -1,0 +1,57 @@
+"""Top-10 success of each sampler's ranked grasps (``cgs.data.onpolicy --ranked``), paired by area.
+
+``python experiments/training/round10_ranked.py runs/r10/ranked_val > experiments/training/round10/ranked_val.txt``:
+per sampler of the folder, the outcome shares of its labelled grasps and the mean over areas of
+the success of its best 10 on each area (the grasps the benchmark executes), and each later
+sampler's difference from the first on the same areas with a 95 % bootstrap interval over the
+areas (2000 resamples, seed 0).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from cgs.sim import Outcome
+
+
+def main() -> None:
+    folder = Path(sys.argv[1] if len(sys.argv) > 1 else "runs/r10/ranked_val")
+    z = np.load(folder / "onpolicy.npz")
+    obj, ex, s, out, ok = z["object"], z["example"], z["sampler"], z["outcome"], z["success"]
+    names = [
+        Path(str(n)).parent.parent.name if str(n).endswith(".ckpt") else str(n)
+        for n in z["samplers"]
+    ]
+    areas = np.unique(ex)
+    print(f"{folder}: {len(ok)} grasps on {len(areas)} areas of {len(np.unique(obj))} objects")
+    print("sampler   grasps  held   dropped  initial collision  empty  best 10 per area")
+    top = np.full((len(names), len(areas)), np.nan)
+    for k, name in enumerate(names):
+        m = s == k
+        c = np.bincount(out[m], minlength=len(Outcome)) / max(m.sum(), 1)
+        for j, e in enumerate(areas):
+            idx = np.flatnonzero(m & (ex == e))[:10]
+            if len(idx):
+                top[k, j] = ok[idx].mean()
+        print(
+            f"{name:<9} {m.sum():6d}  {c[Outcome.SUCCESS]:.1%}  {c[Outcome.DROPPED]:6.1%}  "
+            f"{c[Outcome.INITIAL_COLLISION]:16.1%}  {c[Outcome.EMPTY]:5.1%}  "
+            f"{np.nanmean(top[k]):.1%} ({int(np.isfinite(top[k]).sum())} areas)"
+        )
+    rng = np.random.default_rng(0)
+    for k in range(1, len(names)):
+        both = np.isfinite(top[0]) & np.isfinite(top[k])
+        d = top[k, both] - top[0, both]
+        boot = [d[rng.integers(0, len(d), len(d))].mean() for _ in range(2000)]
+        lo, hi = np.percentile(boot, [2.5, 97.5])
+        print(
+            f"{names[k]} - {names[0]}: {100 * d.mean():+.1f} points [{100 * lo:+.1f}, "
+            f"{100 * hi:+.1f}] on {int(both.sum())} areas"
+        )
+
+
+if __name__ == "__main__":
+    main()
