@@ -100,6 +100,10 @@ def test_a_cache_of_another_recipe_or_a_broken_file_is_refused(
         objects=dataclasses.replace(other.objects, count=9),
     )
     assert labels_key(bigger) == cache.key
+    # More sampling rounds find other candidates, not other labels: the same cache serves
+    # (its entries are checked against each object's candidates).
+    rounds = dataclasses.replace(bigger, grasps=dataclasses.replace(bigger.grasps, max_rounds=400))
+    assert labels_key(rounds) == cache.key
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"not a zip")
     with pytest.raises(ValueError, match=r"bad\.npz: not a cgs label cache"):

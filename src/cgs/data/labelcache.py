@@ -59,10 +59,14 @@ def labels_key(cfg: GenerateConfig) -> str:
     d = dataclasses.asdict(cfg)
     objects = {k: v for k, v in d["objects"].items() if k != "count"}
     label = {k: v for k, v in d["label"].items() if k not in ("workers", "cache")}
+    # The sampling rounds decide which candidates are found, not how a found one's shake test
+    # ends, and every entry is checked against its candidates' digest: keys are made as at
+    # the 20 rounds of the caches written before (so those caches serve more rounds too).
+    grasps = {**d["grasps"], "max_rounds": 20}
     key: dict[str, Any] = {
         "objects": objects,
         "label": label,
-        "grasps": d["grasps"],
+        "grasps": grasps,
         "gripper": d.get("gripper", "panda"),
         "sim": d.get("sim") if cfg.label.method == "sim" else None,
     }
