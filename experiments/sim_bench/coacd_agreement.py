@@ -34,9 +34,9 @@ import numpy as np
 import yaml
 
 from cgs.data.config import GraspConfig
-from cgs.data.grasps import sample_antipodal_grasps
+from cgs.data.grasps import _sim_object, sample_antipodal_grasps
 from cgs.data.objects.procedural.build import ProceduralObjectSet
-from cgs.sim import SimObject, evaluate_grasps, load_sim_config
+from cgs.sim import evaluate_grasps, load_sim_config
 from cgs.sim.objects import surface_fit
 
 RECIPE = Path(__file__).resolve().parents[2] / "src/cgs/conf/train_store/procedural650.yaml"
@@ -91,15 +91,7 @@ def main() -> None:
         for name, opts in variants.items():
             with tempfile.TemporaryDirectory() as cache:  # decompose afresh
                 c0 = _child_cpu_s()
-                o = SimObject.from_mesh(
-                    a.mesh,
-                    a.name,
-                    mass=a.mass,
-                    density=a.density,
-                    friction=a.friction,
-                    cache_dir=cache,
-                    **opts,
-                )
+                o = _sim_object(a, Path(cache), **opts)
                 coacd_s = _child_cpu_s() - c0
             t = time.process_time()
             r = evaluate_grasps(o, cand, sim, seed=0, workers=1, progress=False)

@@ -19,13 +19,14 @@ from __future__ import annotations
 import argparse
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 from cgs.data.config import GraspConfig
-from cgs.data.grasps import sample_antipodal_grasps
+from cgs.data.grasps import _sim_object, sample_antipodal_grasps
 from cgs.data.objects.registry import make_object_set
-from cgs.sim import SimObject, evaluate_grasps, load_sim_config
+from cgs.sim import evaluate_grasps, load_sim_config
 from cgs.sim.objects import FIT_TOLERANCE_M, surface_fit
 
 
@@ -66,15 +67,7 @@ def main() -> None:
         for k, opts in enumerate(({}, coarse)):
             with tempfile.TemporaryDirectory() as cache:  # decompose afresh, timed
                 t = time.perf_counter()
-                o = SimObject.from_mesh(
-                    a.mesh,
-                    a.name,
-                    mass=a.mass,
-                    density=a.density,
-                    friction=a.friction,
-                    cache_dir=cache,
-                    **opts,
-                )
+                o = _sim_object(a, Path(cache), **opts)
                 seconds["coacd"][k] += time.perf_counter() - t
             t = time.perf_counter()
             r = evaluate_grasps(o, cand, sim, seed=0, workers=1, progress=False)

@@ -306,7 +306,9 @@ def geometric_labels(
     return ok & (off_axis <= cfg.geometric_max_com_dist)
 
 
-def _sim_object(asset: ObjectAsset, cache_dir: Path | None) -> Any:
+def _sim_object(asset: ObjectAsset, cache_dir: Path | None, **decomposition: Any) -> Any:
+    """The shake test's object for ``asset``: its primitives, else its mesh split into hulls
+    (``decomposition``: CoACD options for :meth:`cgs.sim.SimObject.from_mesh`)."""
     from cgs.sim import SimObject
 
     if asset.parts is not None:
@@ -326,6 +328,7 @@ def _sim_object(asset: ObjectAsset, cache_dir: Path | None) -> Any:
         com=asset.meta.get("com"),  # ACRONYM's object/com and object/inertia, where given
         inertia=asset.meta.get("inertia"),
         cache_dir=cache_dir,
+        **decomposition,
     )
 
 
