@@ -1,6 +1,6 @@
-# 38 seeded procedural families at household scale (src/cgs/data/objects/procedural/): revolved
+# 44 seeded procedural families at household scale (src/cgs/data/objects/procedural/): revolved
 # spline profiles, superquadrics, extrusions with holes, sheets, bodies with handles and lids,
-# tools, blobs, tabletop furniture, boolean unions/differences; watertight, 3-40 cm, simulated
+# tools, blobs, tabletop furniture, boolean unions/differences, everyday shapes; watertight, 3-40 cm, simulated
 # from their meshes (CoACD hulls). docs/families.png shows them.
 # e.g. objects=procedural objects.count=380 objects.seed=0 objects.families=[mug,hammer,table]
 defaults:

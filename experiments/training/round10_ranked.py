@@ -1,7 +1,7 @@
 """Top-10 success of each sampler's ranked grasps (``cgs.data.onpolicy --ranked``), paired by area.
 
 ``python experiments/training/round10_ranked.py runs/r10/ranked_val > experiments/training/round10/ranked_val.txt``:
-per sampler of the folder, the outcome shares of its labelled grasps and the mean over areas of
+per sampler of the folder (of several folders of the same samplers, their areas pooled), the outcome shares of its labelled grasps and the mean over areas of
 the success of its best 10 on each area (the grasps the benchmark executes), and each later
 sampler's difference from the first on the same areas with a 95 % bootstrap interval over the
 areas (2000 resamples, seed 0).
@@ -17,8 +17,8 @@ import numpy as np
 from cgs.sim import Outcome
 
 
-def main() -> None:
-    folder = Path(sys.argv[1] if len(sys.argv) > 1 else "runs/r10/ranked_val")
+def _load(folder: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Sampler names, (samplers, outcomes) counts and (samplers, areas) top-10 success."""
     z = np.load(folder / "onpolicy.npz")
     obj, ex, s, out, ok = z["object"], z["example"], z["sampler"], z["outcome"], z["success"]
     names = [
@@ -27,19 +27,34 @@ def main() -> None:
     ]
     areas = np.unique(ex)
     print(f"{folder}: {len(ok)} grasps on {len(areas)} areas of {len(np.unique(obj))} objects")
-    print("sampler   grasps  held   dropped  initial collision  empty  best 10 per area")
+    counts = np.zeros((len(names), len(Outcome)))
     top = np.full((len(names), len(areas)), np.nan)
-    for k, name in enumerate(names):
+    for k in range(len(names)):
         m = s == k
-        c = np.bincount(out[m], minlength=len(Outcome)) / max(m.sum(), 1)
+        counts[k] = np.bincount(out[m], minlength=len(Outcome))
         for j, e in enumerate(areas):
             idx = np.flatnonzero(m & (ex == e))[:10]
             if len(idx):
                 top[k, j] = ok[idx].mean()
+    return names, counts, top
+
+
+def main() -> None:
+    folders = [Path(f) for f in sys.argv[1:]] or [Path("runs/r10/ranked_val")]
+    loaded = [_load(f) for f in folders]
+    names = loaded[0][0]
+    if any(n != names for n, _, _ in loaded):
+        raise SystemExit(f"the folders' samplers differ: {[n for n, _, _ in loaded]}")
+    counts = sum(c for _, c, _ in loaded)
+    top = np.concatenate([t for _, _, t in loaded], axis=1)
+    print("sampler   grasps  held   dropped  initial collision  empty  best 10 per area")
+    for k, name in enumerate(names):
+        c = counts[k] / max(counts[k].sum(), 1)
         print(
-            f"{name:<9} {m.sum():6d}  {c[Outcome.SUCCESS]:.1%}  {c[Outcome.DROPPED]:6.1%}  "
-            f"{c[Outcome.INITIAL_COLLISION]:16.1%}  {c[Outcome.EMPTY]:5.1%}  "
-            f"{np.nanmean(top[k]):.1%} ({int(np.isfinite(top[k]).sum())} areas)"
+            f"{name:<9} {int(counts[k].sum()):6d}  {c[Outcome.SUCCESS]:.1%}  "
+            f"{c[Outcome.DROPPED]:6.1%}  {c[Outcome.INITIAL_COLLISION]:16.1%}  "
+            f"{c[Outcome.EMPTY]:5.1%}  {np.nanmean(top[k]):.1%} "
+            f"({int(np.isfinite(top[k]).sum())} areas)"
         )
     rng = np.random.default_rng(0)
     for k in range(1, len(names)):

@@ -52,6 +52,19 @@ def test_family_is_a_checked_seeded_solid(family: str) -> None:
     )
 
 
+def test_everyday_shapes_have_their_topology() -> None:
+    """An animal is one body on four legs, a roll of tape has a through hole, a banana bends."""
+    for seed in range(3):
+        animal = make_procedural("animal", seed).mesh
+        assert animal.body_count == 1
+        tape = make_procedural("tape_roll", seed).mesh
+        assert tape.body_count == 1 and tape.euler_number == 0  # a torus: genus 1
+        assert tape.volume < 0.9 * tape.convex_hull.volume  # the hole is empty
+    banana = make_procedural("banana", 0, params={"bend_degrees": 100.0}).mesh
+    straight = make_procedural("banana", 0, params={"bend_degrees": 0.0}).mesh
+    assert banana.volume / banana.convex_hull.volume < straight.volume / straight.convex_hull.volume
+
+
 def test_hollow_bodies_weigh_their_walls() -> None:
     cup = make_procedural("cup", 0)
     assert cup.meta["hollow"]
@@ -167,14 +180,27 @@ def test_training_store_and_benchmark_set_agree_on_the_held_out_families() -> No
 
     from omegaconf import OmegaConf
 
-    from cgs.data.objects.procedural import FAMILIES, HELDOUT_FAMILIES, family_of
+    from cgs.data.objects.procedural import (
+        ADDED_FAMILIES,
+        FAMILIES,
+        HELDOUT_FAMILIES,
+        family_of,
+    )
 
     conf = Path(__file__).resolve().parents[2] / "conf"
     train = OmegaConf.load(conf / "train_store" / "procedural100.yaml").objects
+    everyday = OmegaConf.load(conf / "train_store" / "everyday120.yaml").objects
     bench = OmegaConf.load(conf / "benchmark_set" / "default.yaml").objects
-    assert sorted(train.families) == sorted(set(FAMILIES) - set(HELDOUT_FAMILIES))
+    # The added families train through their own store; together the two hold every family
+    # that is not held out, and none that is.
+    assert sorted(everyday.families) == sorted(ADDED_FAMILIES)
+    assert not set(train.families) & set(ADDED_FAMILIES)
+    assert sorted([*train.families, *everyday.families]) == sorted(
+        set(FAMILIES) - set(HELDOUT_FAMILIES)
+    )
     seen = Counter(bench.families)
-    assert set(seen) == set(FAMILIES) and bench.count == len(bench.families)
+    assert set(seen) == set(FAMILIES) - set(ADDED_FAMILIES)
+    assert bench.count == len(bench.families)
     assert all(seen[f] >= 2 for f in HELDOUT_FAMILIES) and bench.count >= 40
     assert train.seed != bench.seed  # other shapes of the seen families
     names = ProceduralObjectSet(count=len(bench.families), seed=1, families=list(bench.families))

@@ -145,7 +145,7 @@ class MeshDirObjectsConfig:
 
 @dataclass
 class ProceduralObjectsConfig:
-    """The procedural families of :mod:`cgs.data.objects.procedural` (38 families, 3-40 cm).
+    """The procedural families of :mod:`cgs.data.objects.procedural` (44 families, 3-40 cm).
 
     Attributes:
         kind: registry name, always "procedural".

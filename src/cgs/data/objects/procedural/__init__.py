@@ -1,9 +1,10 @@
 """Procedural object families at household scale (``objects=procedural``).
 
-38 seeded families in eight groups (:data:`GROUPS`): revolved spline profiles (bottles, vases,
+44 seeded families in nine groups (:data:`GROUPS`): revolved spline profiles (bottles, vases,
 cups, glasses, bowls, plates), superquadrics, extrusions of random outlines with holes and bent
-sheets, bodies with handles, knobs and lids, tools, organic blobs, tabletop furniture and random
-boolean unions and differences. Every object is a watertight manifold (manifold3d), 3-40 cm,
+sheets, bodies with handles, knobs and lids, tools, organic blobs, tabletop furniture, random
+boolean unions and differences, and everyday shapes (animal figures, produce, bread, drills,
+spray bottles, rolls of tape). Every object is a watertight manifold (manifold3d), 3-40 cm,
 with the mass of its material (hollow bodies: of their walls), checked before it is handed on.
 """
 
@@ -18,6 +19,7 @@ from cgs.data.objects.procedural.build import (
 )
 from cgs.data.objects.procedural.core import Params, Shape
 from cgs.data.objects.procedural.registry import (
+    ADDED_FAMILIES,
     FAMILIES,
     GROUPS,
     HELDOUT_FAMILIES,
@@ -27,6 +29,7 @@ from cgs.data.objects.procedural.registry import (
 )
 
 __all__ = [
+    "ADDED_FAMILIES",
     "EXTENT_RANGE_M",
     "FAMILIES",
     "GROUPS",

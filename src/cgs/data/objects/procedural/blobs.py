@@ -6,10 +6,10 @@ import numpy as np
 
 from cgs.data.objects.procedural.core import STONE, Params, Shape, Solid
 
-__all__ = ["blob", "metaballs", "pebble"]
+__all__ = ["blob", "bumpy", "metaballs", "pebble"]
 
 
-def _bumpy(
+def bumpy(
     p: Params, radius: float, axes: tuple[float, float, float], bumps: int, amp: float
 ) -> Solid:
     """A sphere pushed in and out along its radii by ``bumps`` smooth random bumps.
@@ -38,7 +38,7 @@ def blob(p: Params) -> Shape:
     """A potato, a gourd or a sponge: a noise-displaced sphere."""
     r = p.uniform("radius", 0.025, 0.12)
     axes = (1.0, p.uniform("y_ratio", 0.6, 1.0), p.uniform("z_ratio", 0.6, 1.3))
-    solid = _bumpy(p, r, axes, p.integer("bumps", 3, 10), p.uniform("amplitude", 0.1, 0.45))
+    solid = bumpy(p, r, axes, p.integer("bumps", 3, 10), p.uniform("amplitude", 0.1, 0.45))
     return Shape.of(solid, p.uniform("density", 300.0, 1000.0))
 
 
@@ -46,7 +46,7 @@ def pebble(p: Params) -> Shape:
     """A river stone: a flattened ellipsoid with shallow bumps, of rock."""
     r = p.uniform("radius", 0.02, 0.07)
     axes = (1.0, p.uniform("y_ratio", 0.55, 0.95), p.uniform("z_ratio", 0.3, 0.6))
-    solid = _bumpy(p, r, axes, p.integer("bumps", 2, 6), p.uniform("amplitude", 0.03, 0.15))
+    solid = bumpy(p, r, axes, p.integer("bumps", 2, 6), p.uniform("amplitude", 0.03, 0.15))
     return Shape.of(solid, p.uniform("density", *STONE))
 
 

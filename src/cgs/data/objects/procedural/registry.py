@@ -7,6 +7,7 @@ from collections.abc import Callable
 from cgs.data.objects.procedural import (
     blobs,
     boolean,
+    everyday,
     extrude,
     furniture,
     handles,
@@ -16,7 +17,15 @@ from cgs.data.objects.procedural import (
 )
 from cgs.data.objects.procedural.core import Params, Shape
 
-__all__ = ["FAMILIES", "GROUPS", "HELDOUT_FAMILIES", "Family", "family_of", "list_families"]
+__all__ = [
+    "ADDED_FAMILIES",
+    "FAMILIES",
+    "GROUPS",
+    "HELDOUT_FAMILIES",
+    "Family",
+    "family_of",
+    "list_families",
+]
 
 Family = Callable[[Params], Shape]
 """A family: named parameter draws in, a watertight shape with its material out."""
@@ -76,6 +85,14 @@ GROUPS: dict[str, dict[str, Family]] = {
         "boolean_union": boolean.boolean_union,
         "boolean_difference": boolean.boolean_difference,
     },
+    "everyday": {
+        "animal": everyday.animal,
+        "loaf": everyday.loaf,
+        "banana": everyday.banana,
+        "drill": everyday.drill,
+        "spray_bottle": everyday.spray_bottle,
+        "tape_roll": everyday.tape_roll,
+    },
 }
 """Group -> family name -> family, in the order the object set cycles through them."""
 
@@ -96,6 +113,13 @@ HELDOUT_FAMILIES: tuple[str, ...] = (
 booleans, which are made of the others): the default benchmark set reports them apart, so a
 reader sees how the shipped models meet shapes of kinds they never saw. ``conf/train.yaml``
 lists the other 31 (``tests/data/test_procedural.py`` checks that the two agree)."""
+
+
+ADDED_FAMILIES: tuple[str, ...] = tuple(GROUPS["everyday"])
+"""Families added after the ``procedural650`` stores and the default benchmark set were made:
+in neither (their family lists are written out, so adding families changes no object of theirs),
+and not held out: ``train_store=everyday120`` holds them, and the shipped recipe trains on it
+beside ``procedural650``. The default benchmark set covers every other family."""
 
 
 def family_of(name: str) -> str:
