@@ -176,7 +176,9 @@ def test_export_takes_the_unmerged_shards_of_a_build_in_progress(tiny_store: Pat
     np.testing.assert_array_equal(outcome, rec.grasp_outcome)
 
 
-@pytest.mark.parametrize("store", ["procedural650", "procedural650_v2", "procedural650_v3"])
+@pytest.mark.parametrize(
+    "store", ["procedural650", "procedural650_v2", "procedural650_v3", "everyday120"]
+)
 def test_the_shipped_caches_serve_their_store_configs(store: str) -> None:
     """Each procedural training store's config names a shipped cache of its own recipe (so a
     first build simulates nothing), and v3's cache holds 400 candidates where v1's has fewer."""
@@ -190,7 +192,7 @@ def test_the_shipped_caches_serve_their_store_configs(store: str) -> None:
     with initialize_config_module("cgs.conf", version_base="1.3"):
         cfg = store_config(compose("train", overrides=[f"train_store={store}"]).store)
     cache = LabelCache.load(resolve_cache_path(cfg.label.cache), expected_key=labels_key(cfg))
-    assert len(cache) == 650
+    assert len(cache) == cfg.objects.count
     if store == "procedural650_v3":
         v1 = LabelCache.load(resolve_cache_path("procedural-seed100-v1.npz"))
         short = [n for n, e in v1.entries.items() if 0 < e.n_cand < 400]
