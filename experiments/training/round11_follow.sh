@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Eleventh round, second part (round11/rule.txt: r11e passed, and it saw data the shipped
+# graspnet and graspnet_tai did not): both fine-tuned the same way on the same stores, from
+# their shipped weights (commit dc2fa51), 12 epochs x 100 steps (4 at 1e-3, 8 decaying), side
+# by side; then their top-10 success on the same val areas as round11.sh, reported (the rule
+# ships them with r11e whatever it is).
+#   bash experiments/training/round11_follow.sh     # resumable: each step skips what is done
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+PY=${PY:-.venv/bin/python}
+export MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=100000000000 WANDB_MODE=offline MUJOCO_GL=egl
+R=runs/r11
+OUT=experiments/training/round11
+S=~/.cache/cgs/stores
+mkdir -p $R $OUT
+for n in graspnet graspnet_tai; do
+  [ -f $R/shipped_$n.ckpt ] || git show dc2fa51:src/cgs/pretrained/$n.ckpt > $R/shipped_$n.ckpt
+done
+EXTRA="data.extra_paths=[\"$S/builtin48-v3\", \"$S/acronym-mug-v3\", \"$S/everyday120-v1\"]"
+train() { # train NAME MODEL
+  local run=$R/$1
+  [ -f $run/done ] && return 0
+  local resume=()
+  [ -f $run/checkpoints/last.ckpt ] && resume=(ckpt_path=$run/checkpoints/last.ckpt)
+  OMP_NUM_THREADS=1 "$PY" -m cgs.train model=$2 train_store=procedural650_v3 "$EXTRA" \
+    trainer.max_epochs=12 +trainer.limit_train_batches=100 +trainer.limit_val_batches=8 \
+    trainer.log_every_n_steps=5 logger=csv seed=0 init_weights=$R/shipped_$2.ckpt \
+    model.constant_epochs=4 model.decay_epochs=8 data.num_workers=1 logger.save_dir=$run \
+    hydra.run.dir=$run "${resume[@]}" > $run.log 2>&1
+  touch $run/done
+}
+train r11e_graspnet graspnet &
+train r11e_graspnet_tai graspnet_tai &
+wait
+CANDIDATES=(--samplers graspnet $R/r11e_graspnet/checkpoints/last.ckpt
+  graspnet_tai $R/r11e_graspnet_tai/checkpoints/last.ckpt)
+RANKED=(--splits val --examples 6 --grasps 10 --seed 0 --ranked 100)
+[ -f $R/ranked_v1_follow/onpolicy.npz ] || "$PY" -m cgs.data.onpolicy $S/procedural650-v1 \
+  $R/ranked_v1_follow "${CANDIDATES[@]}" --objects 251 "${RANKED[@]}"
+[ -f $R/ranked_everyday_follow/onpolicy.npz ] || "$PY" -m cgs.data.onpolicy $S/everyday120-v1 \
+  $R/ranked_everyday_follow "${CANDIDATES[@]}" "${RANKED[@]}"
+"$PY" experiments/training/round10_ranked.py $R/ranked_v1_follow $R/ranked_everyday_follow \
+  > $OUT/ranked_val_follow_pooled.txt
+cat $OUT/ranked_val_follow_pooled.txt
