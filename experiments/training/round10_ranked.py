@@ -1,15 +1,16 @@
 """Top-10 success of each sampler's ranked grasps (``cgs.data.onpolicy --ranked``), paired by area.
 
-``python experiments/training/round10_ranked.py runs/r10/ranked_val > experiments/training/round10/ranked_val.txt``:
-per sampler of the folder (of several folders of the same samplers, their areas pooled), the outcome shares of its labelled grasps and the mean over areas of
-the success of its best 10 on each area (the grasps the benchmark executes), and each later
-sampler's difference from the first on the same areas with a 95 % bootstrap interval over the
-areas (2000 resamples, seed 0).
+``python experiments/training/round10_ranked.py runs/r10/ranked_val [MORE ...] [--pair CANDIDATE
+REFERENCE] > experiments/training/round10/ranked_val.txt``: per sampler of the folder (of several
+folders of the same samplers, their areas pooled), the outcome shares of its labelled grasps and
+the mean over areas of the success of its best 10 on each area (the grasps the benchmark
+executes), and each later sampler's difference from the first (or each ``--pair``'s) on the same
+areas with a 95 % bootstrap interval over the areas (2000 resamples, seed 0).
 """
 
 from __future__ import annotations
 
-import sys
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +41,17 @@ def _load(folder: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
 
 
 def main() -> None:
-    folders = [Path(f) for f in sys.argv[1:]] or [Path("runs/r10/ranked_val")]
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("folders", nargs="*", default=["runs/r10/ranked_val"])
+    ap.add_argument(
+        "--pair",
+        nargs=2,
+        action="append",
+        metavar=("CANDIDATE", "REFERENCE"),
+        help="sampler names to pair (repeatable); default: every sampler against the first",
+    )
+    args = ap.parse_args()
+    folders = [Path(f) for f in args.folders]
     loaded = [_load(f) for f in folders]
     names = loaded[0][0]
     if any(n != names for n, _, _ in loaded):
@@ -56,14 +67,17 @@ def main() -> None:
             f"{c[Outcome.EMPTY]:5.1%}  {np.nanmean(top[k]):.1%} "
             f"({int(np.isfinite(top[k]).sum())} areas)"
         )
+    pairs = [(names.index(a), names.index(b)) for a, b in args.pair or []] or [
+        (k, 0) for k in range(1, len(names))
+    ]
     rng = np.random.default_rng(0)
-    for k in range(1, len(names)):
-        both = np.isfinite(top[0]) & np.isfinite(top[k])
-        d = top[k, both] - top[0, both]
+    for k, ref in pairs:
+        both = np.isfinite(top[ref]) & np.isfinite(top[k])
+        d = top[k, both] - top[ref, both]
         boot = [d[rng.integers(0, len(d), len(d))].mean() for _ in range(2000)]
         lo, hi = np.percentile(boot, [2.5, 97.5])
         print(
-            f"{names[k]} - {names[0]}: {100 * d.mean():+.1f} points [{100 * lo:+.1f}, "
+            f"{names[k]} - {names[ref]}: {100 * d.mean():+.1f} points [{100 * lo:+.1f}, "
             f"{100 * hi:+.1f}] on {int(both.sum())} areas"
         )
 

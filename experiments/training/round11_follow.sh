@@ -2,8 +2,10 @@
 # Eleventh round, second part (round11/rule.txt: r11e passed, and it saw data the shipped
 # graspnet and graspnet_tai did not): both fine-tuned the same way on the same stores, from
 # their shipped weights (commit dc2fa51), 12 epochs x 100 steps (4 at 1e-3, 8 decaying), side
-# by side; then their top-10 success on the same val areas as round11.sh, reported (the rule
-# ships them with r11e whatever it is).
+# by side (about 16 min wall); then their top-10 success on the same val areas as round11.sh,
+# each against its shipped weights, reported (the rule ships them with r11e whatever it is).
+# The exported weights of all three: experiments/training/round11/weights/ (cgs.models.
+# export_checkpoint of each run's last.ckpt).
 #   bash experiments/training/round11_follow.sh     # resumable: each step skips what is done
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -39,6 +41,11 @@ RANKED=(--splits val --examples 6 --grasps 10 --seed 0 --ranked 100)
   $R/ranked_v1_follow "${CANDIDATES[@]}" --objects 251 "${RANKED[@]}"
 [ -f $R/ranked_everyday_follow/onpolicy.npz ] || "$PY" -m cgs.data.onpolicy $S/everyday120-v1 \
   $R/ranked_everyday_follow "${CANDIDATES[@]}" "${RANKED[@]}"
+PAIRS=(--pair r11e_graspnet graspnet --pair r11e_graspnet_tai graspnet_tai)
 "$PY" experiments/training/round10_ranked.py $R/ranked_v1_follow $R/ranked_everyday_follow \
-  > $OUT/ranked_val_follow_pooled.txt
-cat $OUT/ranked_val_follow_pooled.txt
+  "${PAIRS[@]}" > $OUT/ranked_val_follow_pooled.txt
+"$PY" experiments/training/round10_ranked.py $R/ranked_v1_follow "${PAIRS[@]}" \
+  > $OUT/ranked_val_follow_procedural650-v1.txt
+"$PY" experiments/training/round10_ranked.py $R/ranked_everyday_follow "${PAIRS[@]}" \
+  > $OUT/ranked_val_follow_everyday120-v1.txt
+cat $OUT/ranked_val_follow_*.txt
