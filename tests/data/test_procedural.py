@@ -53,10 +53,13 @@ def test_family_is_a_checked_seeded_solid(family: str) -> None:
 
 
 def test_everyday_shapes_have_their_topology() -> None:
-    """An animal is one body on four legs, a roll of tape has a through hole, a banana bends."""
+    """Each everyday object is one body (its parts overlap), a roll of tape has a through hole,
+    a banana bends."""
+    from cgs.data.objects.procedural import ADDED_FAMILIES
+
     for seed in range(3):
-        animal = make_procedural("animal", seed).mesh
-        assert animal.body_count == 1
+        for family in ADDED_FAMILIES:
+            assert make_procedural(family, seed).mesh.body_count == 1, (family, seed)
         tape = make_procedural("tape_roll", seed).mesh
         assert tape.body_count == 1 and tape.euler_number == 0  # a torus: genus 1
         assert tape.volume < 0.9 * tape.convex_hull.volume  # the hole is empty
