@@ -1,0 +1,10 @@
+- progress=False
+- benchmark_set=default
+- sampler=graspnet
+- sampler.checkpoint=runs/r11/r11c_graspnet/checkpoints/last.ckpt
+- sampler.evaluator=src/cgs/pretrained/evaluator.ckpt
+- mode=constrained
+- budget=100
+- benchmark.num_areas=500
+- benchmark.pick=keyed
+- benchmark.random_k=0
