@@ -50,6 +50,7 @@ __all__ = [
     "rotated",
     "sphere",
     "superellipsoid",
+    "tapered_tube",
     "thick_polyline",
     "to_trimesh",
     "torus_arc",
@@ -235,7 +236,13 @@ def rod(a: Vec, b: Vec, radius: float) -> Solid:
 
 def capsule(points: Sequence[Vec], radius: float) -> Solid:
     """Capsules of ``radius`` joining consecutive ``points`` (K, 3): a rounded bent tube."""
-    balls = [sphere(radius, p) for p in points]
+    return tapered_tube(points, [radius] * len(points))
+
+
+def tapered_tube(points: Sequence[Vec], radii: Sequence[float]) -> Solid:
+    """Balls of ``radii`` (K,) at ``points`` (K, 3), each joined to the next by their hull: a
+    bent tube whose thickness changes along it (a banana, a carrot, a tail)."""
+    balls = [sphere(float(r), p) for p, r in zip(points, radii, strict=True)]
     if len(balls) == 1:
         return balls[0]
     return union(*(Solid.batch_hull([u, v]) for u, v in itertools.pairwise(balls)))

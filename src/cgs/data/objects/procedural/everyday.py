@@ -9,7 +9,6 @@ store and are in no benchmark set. Every part overlaps the next, so each object 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
 
 import manifold3d as m3
 import numpy as np
@@ -19,8 +18,6 @@ from cgs.data.objects.procedural.core import (
     SEGMENTS,
     Params,
     Shape,
-    Solid,
-    Vec,
     box,
     capsule,
     difference,
@@ -30,17 +27,11 @@ from cgs.data.objects.procedural.core import (
     rod,
     sphere,
     superellipsoid,
+    tapered_tube,
     union,
 )
 
 __all__ = ["animal", "banana", "drill", "loaf", "spray_bottle", "tape_roll"]
-
-
-def tapered_tube(points: Sequence[Vec], radii: Sequence[float]) -> Solid:
-    """Balls of ``radii`` (K,) at ``points`` (K, 3), each joined to the next by their hull: a
-    bent tube whose thickness changes along it (a banana, a carrot, a tail)."""
-    balls = [sphere(float(r), c) for c, r in zip(points, radii, strict=True)]
-    return union(*(Solid.batch_hull([u, v]) for u, v in itertools.pairwise(balls)))
 
 
 def animal(p: Params) -> Shape:
