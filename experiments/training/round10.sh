@@ -26,15 +26,11 @@ COMMON=(model=vcgs train_store=procedural650_v2 "$EXTRA" trainer.max_epochs=12
   +trainer.limit_train_batches=100 +trainer.limit_val_batches=8 trainer.log_every_n_steps=5
   logger=csv seed=0 init_weights=$R/shipped_vcgs.ckpt model.constant_epochs=4
   model.decay_epochs=8 data.num_workers=1)
-train() { # train NAME [OVERRIDES...]
-  local run=$R/$1
+. experiments/training/train_run.sh
+train() { # train NAME [OVERRIDES...]: side by side, a thread each
+  local name=$1
   shift
-  [ -f $run/done ] && return 0
-  local resume=()
-  [ -f $run/checkpoints/last.ckpt ] && resume=(ckpt_path=$run/checkpoints/last.ckpt)
-  OMP_NUM_THREADS=1 "$PY" -m cgs.train "${COMMON[@]}" logger.save_dir=$run hydra.run.dir=$run \
-    "${resume[@]}" "$@" > $run.log 2>&1
-  touch $run/done
+  OMP_NUM_THREADS=1 train_run $R/$name "${COMMON[@]}" "$@"
 }
 train r10t data.tabletop_share=0.5 &
 train r10n &

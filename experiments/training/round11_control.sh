@@ -15,17 +15,12 @@ RUNS=experiments/table2/round11_control
 mkdir -p $R
 [ -f $R/shipped_graspnet.ckpt ] || git show dc2fa51:src/cgs/pretrained/graspnet.ckpt > $R/shipped_graspnet.ckpt
 run=$R/r11c_graspnet
-if [ ! -f $run/done ]; then
-  resume=()
-  [ -f $run/checkpoints/last.ckpt ] && resume=(ckpt_path=$run/checkpoints/last.ckpt)
-  "$PY" -m cgs.train model=graspnet train_store=procedural650_v3 \
-    "data.extra_paths=[\"$S/builtin48-v3\", \"$S/acronym-mug-v3\"]" \
-    trainer.max_epochs=12 +trainer.limit_train_batches=100 +trainer.limit_val_batches=8 \
-    trainer.log_every_n_steps=5 logger=csv seed=0 init_weights=$R/shipped_graspnet.ckpt \
-    model.constant_epochs=4 model.decay_epochs=8 data.num_workers=1 logger.save_dir=$run \
-    hydra.run.dir=$run "${resume[@]}" > $run.log 2>&1
-  touch $run/done
-fi
+. experiments/training/train_run.sh
+train_run $run model=graspnet train_store=procedural650_v3 \
+  "data.extra_paths=[\"$S/builtin48-v3\", \"$S/acronym-mug-v3\"]" \
+  trainer.max_epochs=12 +trainer.limit_train_batches=100 +trainer.limit_val_batches=8 \
+  trainer.log_every_n_steps=5 logger=csv seed=0 init_weights=$R/shipped_graspnet.ckpt \
+  model.constant_epochs=4 model.decay_epochs=8 data.num_workers=1
 "$PY" -m cgs.benchmark -m hydra.sweep.dir="$RUNS" progress=false benchmark_set=default \
   sampler=graspnet sampler.checkpoint=$run/checkpoints/last.ckpt \
   sampler.evaluator=src/cgs/pretrained/evaluator.ckpt mode=constrained budget=100 \

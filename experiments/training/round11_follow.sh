@@ -19,17 +19,12 @@ for n in graspnet graspnet_tai; do
   [ -f $R/shipped_$n.ckpt ] || git show dc2fa51:src/cgs/pretrained/$n.ckpt > $R/shipped_$n.ckpt
 done
 EXTRA="data.extra_paths=[\"$S/builtin48-v3\", \"$S/acronym-mug-v3\", \"$S/everyday120-v1\"]"
-train() { # train NAME MODEL
-  local run=$R/$1
-  [ -f $run/done ] && return 0
-  local resume=()
-  [ -f $run/checkpoints/last.ckpt ] && resume=(ckpt_path=$run/checkpoints/last.ckpt)
-  OMP_NUM_THREADS=1 "$PY" -m cgs.train model=$2 train_store=procedural650_v3 "$EXTRA" \
+. experiments/training/train_run.sh
+train() { # train NAME MODEL: side by side, a thread each
+  OMP_NUM_THREADS=1 train_run $R/$1 model=$2 train_store=procedural650_v3 "$EXTRA" \
     trainer.max_epochs=12 +trainer.limit_train_batches=100 +trainer.limit_val_batches=8 \
     trainer.log_every_n_steps=5 logger=csv seed=0 init_weights=$R/shipped_$2.ckpt \
-    model.constant_epochs=4 model.decay_epochs=8 data.num_workers=1 logger.save_dir=$run \
-    hydra.run.dir=$run "${resume[@]}" > $run.log 2>&1
-  touch $run/done
+    model.constant_epochs=4 model.decay_epochs=8 data.num_workers=1
 }
 train r11e_graspnet graspnet &
 train r11e_graspnet_tai graspnet_tai &
